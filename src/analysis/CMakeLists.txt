@@ -1,0 +1,5 @@
+file(GLOB_RECURSE MIMIC_ANALYSIS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+add_library(mimic_analysis STATIC ${MIMIC_ANALYSIS_SOURCES})
+add_library(mimic::analysis ALIAS mimic_analysis)
+target_link_libraries(mimic_analysis PUBLIC mimic::capture Eigen3::Eigen PRIVATE dlib::dlib)
+target_compile_definitions(mimic_analysis PUBLIC MIMIC_DLIB_MODEL="${MIMIC_DLIB_MODEL}")

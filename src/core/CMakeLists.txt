@@ -1,0 +1,5 @@
+file(GLOB MIMIC_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+add_library(mimic_core STATIC ${MIMIC_CORE_SOURCES})
+add_library(mimic::core ALIAS mimic_core)
+target_include_directories(mimic_core PUBLIC ${CMAKE_SOURCE_DIR}/src)
+target_link_libraries(mimic_core PUBLIC Threads::Threads spdlog::spdlog PRIVATE tomlplusplus::tomlplusplus)

@@ -1,0 +1,22 @@
+# One test binary per module (tests/<module>/*.cpp), labelled by module; GL tests carry "gl".
+set(MIMIC_TEST_DEFS MIMIC_SHARED_DIR="${MIMIC_SHARED_DIR}" MIMIC_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+    MIMIC_TEST_TMP="${CMAKE_BINARY_DIR}/test-tmp")
+file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/test-tmp)
+function(mimic_module_tests module)
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*.cpp)
+  if(NOT sources)
+    return()
+  endif()
+  add_executable(mimic_tests_${module} ${sources})
+  target_link_libraries(mimic_tests_${module} PRIVATE ${ARGN} GTest::gtest GTest::gmock GTest::gtest_main)
+  target_compile_definitions(mimic_tests_${module} PRIVATE ${MIMIC_TEST_DEFS}
+                             MIMIC_BINARY="$<TARGET_FILE:mimic>")
+  add_dependencies(mimic_tests_${module} mimic)
+  gtest_discover_tests(mimic_tests_${module} PROPERTIES LABELS ${module} DISCOVERY_TIMEOUT 60)
+endfunction()
+mimic_module_tests(core mimic::core)
+mimic_module_tests(capture mimic::capture)
+mimic_module_tests(analysis mimic::analysis)
+mimic_module_tests(avatar mimic::avatar)
+mimic_module_tests(render mimic::render)
+mimic_module_tests(app mimic_app)
