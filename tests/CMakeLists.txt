@@ -11,7 +11,9 @@ function(mimic_module_tests module)
   target_link_libraries(mimic_tests_${module} PRIVATE ${ARGN} GTest::gtest GTest::gmock GTest::gtest_main)
   target_compile_definitions(mimic_tests_${module} PRIVATE ${MIMIC_TEST_DEFS}
                              MIMIC_BINARY="$<TARGET_FILE:mimic>")
-  add_dependencies(mimic_tests_${module} mimic)
+  if(module STREQUAL "app" OR module STREQUAL "avatar")
+    add_dependencies(mimic_tests_${module} mimic)  # these tests also run the binary
+  endif()
   gtest_discover_tests(mimic_tests_${module} PROPERTIES LABELS ${module} DISCOVERY_TIMEOUT 60)
 endfunction()
 mimic_module_tests(core mimic::core)

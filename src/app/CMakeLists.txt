@@ -7,4 +7,5 @@ target_link_libraries(mimic_app PUBLIC mimic::render mimic::avatar mimic::analys
 target_compile_definitions(mimic_app PRIVATE MIMIC_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
                            MIMIC_VERSION="${PROJECT_VERSION}")
 add_executable(mimic main.cpp)
+target_compile_definitions(mimic PRIVATE MIMIC_VERSION_STRING="${PROJECT_VERSION}")
 target_link_libraries(mimic PRIVATE mimic_app)

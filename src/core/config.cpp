@@ -81,7 +81,7 @@ const std::map<std::string, std::map<std::string, Setter>>& schema() {
          intKey(&Config::camera, &CameraConfig::reconnectIntervalMs, 50, 60000)}}},
       {"pipeline",
        {{"queue_capacity", intKey(&Config::pipeline, &PipelineConfig::queueCapacity, 1, 1024)},
-        {"pacing", stringKey(&Config::pipeline, &PipelineConfig::pacing, {"fast", "realtime"})}}},
+        {"pacing", stringKey(&Config::pipeline, &PipelineConfig::pacing, {"auto", "fast", "realtime"})}}},
       {"tracker",
        {{"landmark_model", stringKey(&Config::tracker, &TrackerConfig::landmarkModel)},
         {"redetect_interval",

@@ -24,7 +24,8 @@ struct CameraConfig {
 
 struct PipelineConfig {
   int queueCapacity = 8;        // replay: blocking queue depth between stages
-  std::string pacing = "fast";  // replay: "fast" (as fast as possible) or "realtime"
+  // replay: "auto" (realtime in a window, fast headless), "fast" or "realtime"
+  std::string pacing = "auto";
 };
 
 struct TrackerConfig {

@@ -1,0 +1,51 @@
+// The landmark pipeline: capture thread -> analysis thread -> main thread (sink, trace).
+//
+// Live runs use latest-wins mailboxes (a slow stage drops frames, never adds latency);
+// replay runs use blocking bounded queues (nothing dropped, deterministic output). Every
+// datum keeps its frame's capture timestamp and sequence number; per-stage timings go to the
+// trace. No exception crosses a thread: a failing stage closes its channels and reports.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "analysis/face_tracker.h"
+#include "capture/frame_source.h"
+#include "core/config.h"
+#include "core/error.h"
+
+namespace mimic::app {
+
+struct PipelineOptions {
+  bool live = false;          // mailboxes (drop) instead of blocking queues
+  bool headless = false;      // no window
+  std::string outPath;        // overlay video, optional
+  std::string tracePath;      // JSONL trace, optional
+  int64_t maxFrames = -1;     // stop after this many captured frames (-1 = all)
+  std::string title = "mimic";
+};
+
+struct PipelineSummary {
+  int64_t framesCaptured = 0;
+  int64_t framesProcessed = 0;  // frames that reached the main thread (trace lines)
+  int64_t framesTracked = 0;    // of those, status ok
+  int64_t framesDropped = 0;    // live only: replaced in a mailbox before being used
+  double seconds = 0;
+  bool interrupted = false;     // Ctrl-C or window closed
+  std::optional<core::Error> sourceError;  // the source broke (after the frames it gave)
+};
+
+// Runs until the source ends, breaks, or the user interrupts. Returns an error only when the
+// run could not start or an output could not be written; a broken source is reported in the
+// summary, after every frame it delivered was processed and the outputs were completed.
+core::Result<PipelineSummary> runPipeline(capture::FrameSource& source,
+                                          analysis::FaceTracker& tracker,
+                                          const core::Config& config,
+                                          const PipelineOptions& options);
+
+// Installs SIGINT/SIGTERM handlers that request a clean stop of runPipeline().
+void installInterruptHandlers();
+
+}  // namespace mimic::app
