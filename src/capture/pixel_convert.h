@@ -8,9 +8,12 @@
 //   G = 1.164383 (Y - 16) - 0.391762 (U - 128) - 0.812968 (V - 128)
 //   B = 1.164383 (Y - 16) + 2.017232 (U - 128)
 // (1.164383 = 255/219; the chroma factors are 2 (1 - Kr) 255/224 etc. with Kr = 0.299,
-// Kb = 0.114), rounded and clamped to [0, 255]. This is exactly OpenCV's
-// cvtColor(COLOR_YUV2BGR_YUYV), which uses these coefficients in 20-bit fixed point; the
-// tests check it against an independent floating-point evaluation (within 1 level).
+// Kb = 0.114), rounded and clamped to [0, 255]. This is OpenCV's
+// cvtColor(COLOR_YUV2BGR_YUYV), which uses these coefficients in 20-bit fixed point, with one
+// difference: it clamps Y to >= 16 first, so footroom values (Y < 16, below black, which a
+// camera should not send as picture content) are converted as Y = 16. Verified over all 2^24
+// (Y, U, V) triples: within 1 level of the double-precision formula (with that Y clamp); the
+// tests check pure colours and a gradient against an independent evaluation.
 //
 // MJPEG: each frame is a baseline JPEG. Many webcams omit the Huffman tables (no DHT
 // segment) and rely on the default tables of ITU-T T.81 Annex K.3 (the AVI1/MJPEG
@@ -22,9 +25,8 @@
 
 #include <cstddef>
 #include <cstdint>
-#include <vector>
-
 #include <opencv2/core/mat.hpp>
+#include <vector>
 
 #include "core/error.h"
 
@@ -39,6 +41,13 @@ namespace mimic::capture {
 //   readers while it is written.
 core::Result<void> yuyvToBgr(const uint8_t* data, size_t bytes, int width, int height,
                              int bytesPerLine, cv::Mat& out);
+
+// cv::imdecode(IMREAD_COLOR | IMREAD_IGNORE_ORIENTATION) into `out`, reusing its pixels
+// when the decoded image has out's size and type. Returns false when the data cannot be
+// decoded; `out` then holds unspecified pixels (possibly the previous image). (Plain
+// imdecode(buf, flags, &out) cannot be used for this: when the header is unreadable it returns
+// `out` untouched, indistinguishable from a successful in-place decode.)
+bool decodeImageInto(const uint8_t* data, size_t bytes, cv::Mat& out);
 
 // Decodes one MJPEG frame (a JPEG, with or without DHT) to CV_8UC3 BGR.
 // Errors: "MJPEG frame (N bytes): not a JPEG (no SOI marker)" or
@@ -61,10 +70,11 @@ const std::vector<uint8_t>& defaultDhtSegment();
 // returns a fresh, unpooled image (correct, just allocating).
 class BgrPool {
  public:
-  explicit BgrPool(size_t capacity = 16) : capacity_(capacity) {}
+  explicit BgrPool(size_t capacity = 16) : capacity_(capacity) { images_.reserve(capacity); }
 
   // An image only the pool references (possibly empty, possibly of another size): write
   // into it with create()-respecting code (cvtColor, imdecode, copyTo), then copy the header.
+  // The reference stays valid for the pool's lifetime (pooled images never move).
   cv::Mat& acquire();
 
   size_t size() const { return images_.size(); }
