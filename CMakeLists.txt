@@ -45,6 +45,7 @@ add_subdirectory(src/core)
 add_subdirectory(src/capture)
 add_subdirectory(src/analysis)
 add_subdirectory(src/avatar)
+add_subdirectory(tools)  # generators run by the build (the default avatar)
 add_subdirectory(src/render)
 add_subdirectory(src/app)
 

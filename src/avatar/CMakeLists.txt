@@ -10,3 +10,5 @@ if(MIMIC_AVATAR_SOURCES)
 else()
   target_link_libraries(mimic_avatar INTERFACE mimic::analysis)
 endif()
+# Per-folder extra links (glTF, meshoptimizer), kept beside the code that needs them.
+include(${CMAKE_CURRENT_SOURCE_DIR}/model/link.cmake OPTIONAL)

@@ -3,3 +3,4 @@ add_library(mimic_render STATIC ${MIMIC_RENDER_SOURCES})
 add_library(mimic::render ALIAS mimic_render)
 target_link_libraries(mimic_render PUBLIC mimic::avatar mimic::analysis glm::glm
                       PRIVATE glfw OpenGL::GL)
+include(${CMAKE_CURRENT_SOURCE_DIR}/gl/link.cmake OPTIONAL)
