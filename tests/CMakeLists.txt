@@ -21,4 +21,4 @@ mimic_module_tests(capture mimic::capture)
 mimic_module_tests(analysis mimic::analysis)
 mimic_module_tests(avatar mimic::avatar)
 mimic_module_tests(render mimic::render)
-mimic_module_tests(app mimic_app)
+mimic_module_tests(app mimic_app dlib::dlib)  # dlib: tests compare with dlib run directly

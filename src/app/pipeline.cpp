@@ -1,5 +1,7 @@
 #include "app/pipeline.h"
 
+#include <algorithm>
+#include <array>
 #include <atomic>
 #include <csignal>
 #include <spdlog/spdlog.h>
@@ -36,21 +38,26 @@ std::unique_ptr<core::Channel<T>> makeChannel(bool live, int capacity) {
   return std::make_unique<core::BoundedQueue<T>>(static_cast<size_t>(capacity));
 }
 
-// Exponentially smoothed processing rate for the HUD.
+// Processing rate over the last kWindow frames. An average over a window (not a smoothed
+// instantaneous rate) because frames arrive in bursts when a queue drains.
 class RateMeter {
  public:
   double tick(int64_t nowUs) {
-    if (lastUs_ > 0 && nowUs > lastUs_) {
-      const double instant = 1e6 / static_cast<double>(nowUs - lastUs_);
-      fps_ = fps_ <= 0 ? instant : 0.9 * fps_ + 0.1 * instant;
-    }
-    lastUs_ = nowUs;
-    return fps_;
+    const bool full = count_ == kWindow;
+    const int64_t first = full ? times_[next_] : times_[0];  // oldest tick kept
+    const int intervals = full ? kWindow : count_;
+    times_[next_] = nowUs;
+    next_ = (next_ + 1) % kWindow;
+    if (!full) ++count_;
+    return intervals > 0 && nowUs > first ? intervals * 1e6 / static_cast<double>(nowUs - first)
+                                          : 0.0;
   }
 
  private:
-  int64_t lastUs_ = 0;
-  double fps_ = 0;
+  static constexpr int kWindow = 30;
+  std::array<int64_t, kWindow> times_{};
+  int next_ = 0;
+  int count_ = 0;
 };
 
 }  // namespace

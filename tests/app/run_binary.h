@@ -1,0 +1,40 @@
+// Runs the built `mimic` binary as a user would, capturing exit code and output.
+#pragma once
+
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <sys/wait.h>
+
+namespace mimic::testing {
+
+struct RunResult {
+  int exitCode = -1;
+  std::string out;
+  std::string err;
+};
+
+inline std::string readFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// `args` is appended to the binary path verbatim (the caller quotes as needed).
+// `prefix` goes before the binary (e.g. "timeout -s INT 2 ").
+inline RunResult runMimic(const std::string& args, const std::string& tag,
+                          const std::string& prefix = "") {
+  const std::string base = std::string(MIMIC_TEST_TMP) + "/run_" + tag;
+  const std::string command = std::string("cd ") + MIMIC_TEST_TMP + " && " + prefix + MIMIC_BINARY + " " +
+                              args + " >" + base + ".out 2>" + base + ".err </dev/null";
+  const int status = std::system(command.c_str());
+  RunResult r;
+  r.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = readFile(base + ".out");
+  r.err = readFile(base + ".err");
+  return r;
+}
+
+}  // namespace mimic::testing

@@ -1,0 +1,77 @@
+#include "app/trace_writer.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+namespace mimic::app {
+namespace {
+
+namespace fs = std::filesystem;
+
+analysis::FaceObservation sampleFace(int64_t seq, bool ok) {
+  analysis::FaceObservation face;
+  face.seq = seq;
+  face.timestampUs = 1000 * seq + 7;
+  face.status = ok ? analysis::TrackStatus::kOk : analysis::TrackStatus::kLost;
+  for (int i = 0; i < analysis::kNumLandmarks; ++i)
+    face.landmarksPx[i] = cv::Point2f(i * 1.25f, 100.5f - i);
+  return face;
+}
+
+TEST(TraceWriter, WritesValidJsonLinesAndAppearsOnlyWhenFinished) {
+  const std::string path = std::string(MIMIC_TEST_TMP) + "/writer.jsonl";
+  fs::remove(path);
+  auto writer = TraceWriter::open(path);
+  ASSERT_TRUE(writer.has_value()) << writer.error().message;
+  core::StageTimings timings;
+  timings.set("capture", 12);
+  timings.set("track", 3456);
+  writer->write(sampleFace(0, true), timings);
+  writer->write(sampleFace(1, false), timings);
+  EXPECT_FALSE(fs::exists(path)) << "the trace is only renamed into place by finish()";
+  ASSERT_TRUE(writer->finish().has_value());
+  ASSERT_TRUE(fs::exists(path));
+  EXPECT_FALSE(fs::exists(path + ".partial"));
+
+  std::ifstream in(path);
+  std::string line;
+  ASSERT_TRUE(std::getline(in, line));
+  auto first = nlohmann::json::parse(line);
+  EXPECT_EQ(first["seq"], 0);
+  EXPECT_EQ(first["ts_us"], 7);
+  EXPECT_EQ(first["status"], "ok");
+  ASSERT_EQ(first["landmarks"].size(), 68u);
+  EXPECT_DOUBLE_EQ(first["landmarks"][4][0].get<double>(), 5.0);
+  EXPECT_DOUBLE_EQ(first["landmarks"][4][1].get<double>(), 96.5);
+  EXPECT_EQ(first["timings_us"]["capture"], 12);
+  EXPECT_EQ(first["timings_us"]["track"], 3456);
+  ASSERT_TRUE(std::getline(in, line));
+  auto second = nlohmann::json::parse(line);
+  EXPECT_EQ(second["status"], "lost");
+  EXPECT_TRUE(second["landmarks"].empty());
+  EXPECT_FALSE(std::getline(in, line));
+}
+
+TEST(TraceWriter, AbandonedTraceLeavesNothingBehind) {
+  const std::string path = std::string(MIMIC_TEST_TMP) + "/abandoned.jsonl";
+  {
+    auto writer = TraceWriter::open(path);
+    ASSERT_TRUE(writer.has_value());
+    writer->write(sampleFace(0, true), core::StageTimings{});
+  }
+  EXPECT_FALSE(fs::exists(path));
+  EXPECT_FALSE(fs::exists(path + ".partial"));
+}
+
+TEST(TraceWriter, UnwritableFolderIsNamed) {
+  auto writer = TraceWriter::open("/nonexistent/dir/t.jsonl");
+  ASSERT_FALSE(writer.has_value());
+  EXPECT_EQ(writer.error().message,
+            "/nonexistent/dir/t.jsonl: cannot write trace: No such file or directory");
+}
+
+}  // namespace
+}  // namespace mimic::app
