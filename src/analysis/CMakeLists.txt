@@ -3,3 +3,6 @@ add_library(mimic_analysis STATIC ${MIMIC_ANALYSIS_SOURCES})
 add_library(mimic::analysis ALIAS mimic_analysis)
 target_link_libraries(mimic_analysis PUBLIC mimic::capture Eigen3::Eigen PRIVATE dlib::dlib)
 target_compile_definitions(mimic_analysis PUBLIC MIMIC_DLIB_MODEL="${MIMIC_DLIB_MODEL}")
+# Convex hulls for the expression manifold (thesis 3.2.2.1): Debian libqhull-dev.
+find_package(Qhull REQUIRED)
+target_link_libraries(mimic_analysis PRIVATE Qhull::qhull_r)

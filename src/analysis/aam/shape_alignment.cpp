@@ -1,0 +1,121 @@
+#include "analysis/aam/shape_alignment.h"
+
+#include <cassert>
+#include <cmath>
+
+namespace mimic::analysis {
+
+Eigen::VectorXf toShapeVector(const Landmarks& points) {
+  Eigen::VectorXf v(2 * kNumLandmarks);
+  for (int i = 0; i < kNumLandmarks; ++i) {
+    v(2 * i) = points[i].x;
+    v(2 * i + 1) = points[i].y;
+  }
+  return v;
+}
+
+Landmarks toLandmarks(const Eigen::VectorXf& shape) {
+  assert(shape.size() == 2 * kNumLandmarks && "toLandmarks: need 136 values");
+  Landmarks out;
+  for (int i = 0; i < kNumLandmarks; ++i) out[i] = {shape(2 * i), shape(2 * i + 1)};
+  return out;
+}
+
+Eigen::VectorXf Similarity2D::apply(const Eigen::VectorXf& shape) const {
+  Eigen::VectorXf out(shape.size());
+  for (Eigen::Index i = 0; i + 1 < shape.size(); i += 2) {
+    const float x = shape(i), y = shape(i + 1);
+    out(i) = a * x - b * y + tx;
+    out(i + 1) = b * x + a * y + ty;
+  }
+  return out;
+}
+
+Similarity2D Similarity2D::inverse() const {
+  const float d = a * a + b * b;
+  Similarity2D inv;
+  inv.a = a / d;
+  inv.b = -b / d;
+  inv.tx = -(inv.a * tx - inv.b * ty);
+  inv.ty = -(inv.b * tx + inv.a * ty);
+  return inv;
+}
+
+float Similarity2D::scale() const { return std::sqrt(a * a + b * b); }
+
+Similarity2D alignSimilarity(const Eigen::VectorXf& from, const Eigen::VectorXf& to) {
+  assert(from.size() == to.size() && from.size() % 2 == 0);
+  const Eigen::Index p = from.size() / 2;
+  double fx = 0, fy = 0, gx = 0, gy = 0;
+  for (Eigen::Index i = 0; i < p; ++i) {
+    fx += from(2 * i);
+    fy += from(2 * i + 1);
+    gx += to(2 * i);
+    gy += to(2 * i + 1);
+  }
+  fx /= p;
+  fy /= p;
+  gx /= p;
+  gy /= p;
+  double sxx = 0, sab = 0, sba = 0;
+  for (Eigen::Index i = 0; i < p; ++i) {
+    const double x = from(2 * i) - fx, y = from(2 * i + 1) - fy;
+    const double u = to(2 * i) - gx, v = to(2 * i + 1) - gy;
+    sxx += x * x + y * y;
+    sab += x * u + y * v;
+    sba += x * v - y * u;
+  }
+  assert(sxx > 0 && "alignSimilarity: degenerate source shape");
+  Similarity2D s;
+  s.a = static_cast<float>(sab / sxx);
+  s.b = static_cast<float>(sba / sxx);
+  s.tx = static_cast<float>(gx - (s.a * fx - s.b * fy));
+  s.ty = static_cast<float>(gy - (s.b * fx + s.a * fy));
+  return s;
+}
+
+namespace {
+
+Eigen::VectorXf centredUnit(const Eigen::VectorXf& shape) {
+  Eigen::VectorXf c = shape;
+  const Eigen::Index p = shape.size() / 2;
+  float mx = 0, my = 0;
+  for (Eigen::Index i = 0; i < p; ++i) {
+    mx += shape(2 * i);
+    my += shape(2 * i + 1);
+  }
+  mx /= p;
+  my /= p;
+  for (Eigen::Index i = 0; i < p; ++i) {
+    c(2 * i) -= mx;
+    c(2 * i + 1) -= my;
+  }
+  return c / c.norm();
+}
+
+}  // namespace
+
+ProcrustesResult generalisedProcrustes(const Eigen::MatrixXf& shapes, int maxIterations,
+                                       float tolerance) {
+  assert(shapes.cols() >= 1 && shapes.rows() % 2 == 0);
+  ProcrustesResult r;
+  const Eigen::VectorXf reference = centredUnit(shapes.col(0));
+  r.meanShape = reference;
+  r.aligned.resize(shapes.rows(), shapes.cols());
+  for (int it = 0; it < maxIterations; ++it) {
+    for (Eigen::Index k = 0; k < shapes.cols(); ++k)
+      r.aligned.col(k) = alignSimilarity(shapes.col(k), r.meanShape).apply(shapes.col(k));
+    // Fix the gauge: the new mean is centred, unit norm and rotated onto the first shape.
+    Eigen::VectorXf mean = centredUnit(r.aligned.rowwise().mean());
+    mean = centredUnit(alignSimilarity(mean, reference).apply(mean));
+    const float change = (mean - r.meanShape).norm();
+    r.meanShape = mean;
+    r.iterations = it + 1;
+    if (change < tolerance) break;
+  }
+  for (Eigen::Index k = 0; k < shapes.cols(); ++k)
+    r.aligned.col(k) = alignSimilarity(shapes.col(k), r.meanShape).apply(shapes.col(k));
+  return r;
+}
+
+}  // namespace mimic::analysis
