@@ -1,4 +1,4 @@
-// replay, live and the modes that do not exist yet (calibrate, read, record).
+// replay, live and the modes that do not exist yet (read, record).
 #include <cstdio>
 #include <filesystem>
 #include <spdlog/spdlog.h>
@@ -126,7 +126,6 @@ void registerReplayCommands(CLI::App& app, CommandContext& context) {
       run("live", **source, config, *o, /*live=*/true, context);
     });
   }
-  notImplemented(app, context, "calibrate", "Build a person model from a recording", "issue #3");
   notImplemented(app, context, "read", "Expression-reading overlay", "issue #3");
   notImplemented(app, context, "record", "Record a live session to recordings/", "a later issue");
 }

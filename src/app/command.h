@@ -32,5 +32,6 @@ struct CommandContext {
 void registerReplayCommands(CLI::App& app, CommandContext& context);    // replay, live, stubs
 void registerConfigCommands(CLI::App& app, CommandContext& context);    // config --print
 void registerDynamicsCommands(CLI::App& app, CommandContext& context);  // train/eval-dynamics
+void registerCalibrateCommands(CLI::App& app, CommandContext& context); // calibrate, inspect
 
 }  // namespace mimic::app

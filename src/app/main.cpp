@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
   mimic::app::registerReplayCommands(app, context);
   mimic::app::registerConfigCommands(app, context);
   mimic::app::registerDynamicsCommands(app, context);
+  mimic::app::registerCalibrateCommands(app, context);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -27,7 +27,7 @@ TEST(Cli, MissingVideoIsNamed) {
 }
 
 TEST(Cli, StubModesSayNotImplementedAndFail) {
-  for (const char* mode : {"calibrate", "read", "record"}) {
+  for (const char* mode : {"read", "record"}) {
     RunResult r = runMimic(std::string(mode) + " something", std::string("stub_") + mode);
     EXPECT_EQ(r.exitCode, 2) << mode;
     EXPECT_NE(r.err.find("not implemented yet"), std::string::npos) << r.err;

@@ -1,0 +1,63 @@
+// A person model: everything calibration learns from one person's video (issue 3).
+//
+// Holds the AAM (thesis 3.1.1), the appearance corpus (one c per kept frame), the neutral and
+// dominant directions (3.2.2.1), the 2D simplex fan (3.2.2), the projection-error study over
+// manifold dimensions 1..8 (Figure 3.12), the reduced database (4.1.1), the TPS control map
+// (4.3.2) and suggested labels. A plain struct; the file functions are re-entrant.
+//
+// File format (little-endian binary, version kPersonModelVersion):
+//   8 bytes  magic "MIMICPM\0"
+//   u32      format version
+//   u64      payload size in bytes
+//   u32      FNV-1a (32-bit) of the payload
+//   payload  the fields in declaration order (matrices as i64 rows, i64 cols, column-major
+//            f32/i32 data; strings as u64 length + bytes; vectors as u64 count + items)
+// savePersonModel writes "<path>.partial" and renames it over <path>, so a crash never leaves
+// a half-written model under the final name.
+// Load errors (exact texts):
+//   "<path>: no such file"
+//   "<path>: not a person model (bad magic)"
+//   "<path>: unsupported person model version <v> (expected <kPersonModelVersion>)"
+//   "<path>: truncated (header says <n> payload bytes, file has <m>)"
+//   "<path>: corrupt (checksum mismatch)"
+//   "<path>: corrupt (<n> bytes after the payload)"
+//   "<path>: corrupt (<what> out of range)"
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "analysis/aam/aam_model.h"
+#include "analysis/manifold/control_map.h"
+#include "analysis/manifold/dominant_directions.h"
+#include "analysis/manifold/expression_manifold.h"
+#include "analysis/manifold/reduced_database.h"
+#include "core/error.h"
+
+namespace mimic::analysis {
+
+inline constexpr uint32_t kPersonModelVersion = 1;
+
+struct PersonModel {
+  std::string sourceVideo;
+  int framesRead = 0;               // frames decoded from the video
+  std::vector<int64_t> corpusSeq;   // source frame index of each corpus column
+  AamModelData aam;
+  Eigen::MatrixXf corpus;           // N_a x N appearance vectors
+  DominantDirections directions;
+  SimplexFanData manifold;          // dimension 2
+  std::vector<DimensionalityRow> dimensionality;  // dims 1..8
+  ReducedDatabase reducedDatabase;
+  ThinPlateSplineData controlMap;
+  std::vector<std::string> labels;  // one per dominant direction
+};
+
+core::Result<void> savePersonModel(const PersonModel& model, const std::string& path);
+core::Result<PersonModel> loadPersonModel(const std::string& path);
+
+// FNV-1a 32-bit hash of `size` bytes.
+uint32_t fnv1a32(const void* data, size_t size);
+
+}  // namespace mimic::analysis

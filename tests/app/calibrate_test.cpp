@@ -1,0 +1,56 @@
+// `mimic calibrate` and `mimic inspect`, driven in-process through their register function.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "analysis/person_model/person_model.h"
+#include "app/command.h"
+
+namespace mimic::app {
+namespace {
+
+int runCli(std::vector<std::string> args) {
+  CLI::App app("mimic");
+  CommandContext context;
+  app.add_option("--config", context.configPath);
+  registerCalibrateCommands(app, context);
+  std::reverse(args.begin(), args.end());
+  try {
+    app.parse(args);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  return context.exitCode;
+}
+
+TEST(CalibrateCommandTest, CalibratesAndInspectsARecording) {
+  const std::string video = std::string(MIMIC_SHARED_DIR) + "/recordings/lp_d18_mouth_laugh.mp4";
+  const std::string out = std::string(MIMIC_TEST_TMP) + "/calibrate_cli.model";
+  const std::string report = std::string(MIMIC_TEST_TMP) + "/calibrate_cli_report";
+  std::filesystem::remove(out);
+  ASSERT_EQ(runCli({"calibrate", video, "--out", out, "--report", report}), 0);
+  auto model = analysis::loadPersonModel(out);
+  ASSERT_TRUE(model.has_value()) << model.error().message;
+  EXPECT_GT(model->corpus.cols(), 100);
+  ASSERT_TRUE(std::filesystem::exists(report + "/calibration.json"));
+  EXPECT_GT(std::filesystem::file_size(report + "/projection_error.png"), 1000u);
+  std::ifstream in(report + "/calibration.json");
+  const nlohmann::json j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["corpus_size"].get<int>(), model->corpus.cols());
+  EXPECT_EQ(j["dominant_directions"].get<int>(), model->directions.numDirections());
+  EXPECT_EQ(j["projection_error"].size(), model->dimensionality.size());
+  EXPECT_EQ(runCli({"inspect", out, "--json"}), 0);
+}
+
+TEST(CalibrateCommandTest, InspectReportsAMissingModel) {
+  testing::internal::CaptureStderr();
+  EXPECT_EQ(runCli({"inspect", "/nonexistent/x.model", "--json"}), 1);
+  EXPECT_EQ(testing::internal::GetCapturedStderr(),
+            "mimic: error: /nonexistent/x.model: no such file\n");
+}
+
+}  // namespace
+}  // namespace mimic::app
