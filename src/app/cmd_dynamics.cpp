@@ -14,12 +14,13 @@ constexpr const char* kTracesHelp =
     "Landmark traces (JSON Lines, one object per frame) written by "
     "`mimic replay <video> --headless --trace <file>`";
 
-struct DynamicsArgs {
+struct DynamicsArgs {  // defaults from the library's option structs
   std::vector<std::string> traces;
-  int p = 2, q = 2;
+  int p = avatar::IdentifyOptions{}.p;
+  int q = avatar::IdentifyOptions{}.q;
   bool noRefine = false;
   int clusters = 0;
-  int minAxisTransitions = 8;
+  int minAxisTransitions = avatar::TrainOptions{}.minAxisTransitions;
 };
 
 void addModelOptions(CLI::App* cmd, DynamicsArgs& a) {
@@ -84,11 +85,16 @@ void registerDynamicsCommands(CLI::App& app, CommandContext& context) {
       if (auto saved = avatar::saveDynamics(*params, *out); !saved)
         return context.fail(saved.error().message);
       const auto& t = params->training;
-      std::fprintf(stderr,
-                   "train-dynamics: %zu recordings, %d transitions, %d axes (%zu markers with two), "
-                   "%zu noise clusters; wrote %s\n",
-                   tracks.size(), t.value("transitions", 0), t.value("axes", 0),
-                   t["markers_with_two_axes"].size(), params->clusters.size(), out->c_str());
+      for (const auto& r : t["recordings"])
+        std::fprintf(stderr, "train-dynamics: %s: %d transitions (%d samples at %.0f Hz)\n",
+                     r["name"].get<std::string>().c_str(), r["transitions"]["accepted"].get<int>(),
+                     r["valid_samples"].get<int>(), params->rateHz);
+      std::fprintf(
+          stderr,
+          "train-dynamics: %zu recordings, %d transitions, %d axes (%zu markers with two), "
+          "%zu noise clusters; wrote %s\n",
+          tracks.size(), t.value("transitions", 0), t.value("axes", 0),
+          t["markers_with_two_axes"].size(), params->clusters.size(), out->c_str());
     });
   }
   {
@@ -126,10 +132,11 @@ void registerDynamicsCommands(CLI::App& app, CommandContext& context) {
         auto params = avatar::trainDynamics(tracks, o.train);
         if (!models) return context.fail(models.error().message);
         if (!params) return context.fail(params.error().message);
-        const auto var = avatar::measureVariability(*data, *models, o.train.minCommandFraction);
+        const auto var = avatar::measureVariability(*data, *models, o.train);
         auto written = avatar::writeDynamicsPlots(*plots, *res, *params, var);
         if (!written) return context.fail(written.error().message);
-        for (const std::string& p : *written) std::fprintf(stderr, "eval-dynamics: wrote %s\n", p.c_str());
+        for (const std::string& p : *written)
+          std::fprintf(stderr, "eval-dynamics: wrote %s\n", p.c_str());
       }
       if (*json) {
         std::printf("%s\n", res->report.dump(2).c_str());

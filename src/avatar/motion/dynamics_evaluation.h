@@ -1,0 +1,62 @@
+// Held-out evaluation of the motion models (issue 4, thesis 5.2.2.1 / Figure 5.4).
+//
+// Train on some transitions, test on others, and for every held-out transition predict the
+// recorded trajectory from the recorded start (the samples up to the command switch) with the
+// recorded target, by:
+//   hammerstein    the closed-loop Hammerstein model of that axis (simulated, noise off)
+//   arx            the linear closed loop of the same orders (N(e) = e), fitted the same way
+//   smoothstep     3t^2 - 2t^3 from start to target over the axis's median training duration
+//   linear_interp  linear from start to target over the same duration
+// plus hammerstein_ls / arx_ls: the same models without the simulation-error refinement.
+// Error of one transition: RMS over the samples after the switch of (prediction - recorded)
+// / |amplitude|; a method's rms_error is the root of the mean of those squared errors over the
+// test transitions (each transition weighs the same), median_error their median.
+// Splits: "recording" = leave one recording out (train on the others, test on it, for each
+// recording); "time" = train on the first 70 % of every recording, test on the rest; "auto" =
+// recording when there are at least two recordings, else time.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "avatar/motion/dynamics_training.h"
+
+namespace mimic::avatar {
+
+struct EvalOptions {
+  TrainOptions train;
+  std::string split = "auto";  // "recording", "time" or "auto"
+  double testFraction = 0.3;   // for "time"
+  int plotCases = 6;           // transitions kept with their predictions (largest amplitudes)
+  bool distinctAxes = true;    // at most one kept transition per axis
+};
+
+inline constexpr const char* kEvalMethods[] = {
+    "hammerstein", "arx", "smoothstep", "linear_interp", "hammerstein_ls", "arx_ls"};
+constexpr int kEvalMethodCount = 6;
+
+// One held-out transition with every method's prediction (for Figure 5.4-style plots).
+struct EvalCase {
+  std::string recording;
+  int marker = 0;
+  int axis = 0;
+  StepRecord record;
+  std::vector<double> prediction[kEvalMethodCount];
+  double error[kEvalMethodCount] = {};
+};
+
+struct EvalResult {
+  nlohmann::json report;        // what eval-dynamics --json prints
+  std::vector<EvalCase> cases;  // the plotCases largest test transitions
+};
+
+core::Result<EvalResult> evaluateDynamics(std::span<const LandmarkTrack> tracks,
+                                          const EvalOptions& options);
+
+// Splits a track at a fraction of its frames (for the "time" split); names get ":train" and
+// ":test" suffixes.
+std::pair<LandmarkTrack, LandmarkTrack> splitTrack(const LandmarkTrack& track, double testFraction);
+
+}  // namespace mimic::avatar

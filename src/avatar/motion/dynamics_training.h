@@ -1,0 +1,86 @@
+// Training the motion models from landmark tracks (thesis 5.1.3-5.2.3), as a plain function:
+// `mimic train-dynamics` is a thin adapter around trainDynamics(), and the evaluation reuses
+// the same steps (prepareMotionData, fitAxisModels) on its train/test splits.
+//
+// Steps: align + resample (motion_signals.h) -> marker axes -> axis signals -> transitions
+// (transitions.h) -> one closed-loop Hammerstein model per axis (hammerstein.h), pooled per face
+// region (jaw, brows, nose, eyes, mouth) and then globally when an axis has too few transitions
+// -> command perturbations by model inversion, std-vs-amplitude fit (variability.h) -> noise
+// clusters by spectral clustering on velocity synchrony -> one AR(3) per cluster (Burg).
+// Deterministic for given inputs and options; thread-safe (no shared state).
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "avatar/motion/dynamics_params.h"
+#include "avatar/motion/landmark_track.h"
+#include "avatar/motion/motion_signals.h"
+#include "avatar/motion/spectral_clustering.h"
+#include "avatar/motion/transitions.h"
+
+namespace mimic::avatar {
+
+struct TrainOptions {
+  AxisOptions axes;
+  TransitionOptions transitions;
+  IdentifyOptions identify;
+  int minAxisTransitions = 20;    // fewer: the axis uses its region's model
+  int minRegionTransitions = 12;  // fewer: the region uses the global model
+  double minCommandFraction = 0.3;
+  bool smoothBeforeInversion = true;  // strip tracker jitter before recovering command noise
+  int arOrder = 3;
+  bool burg = true;  // false: Yule-Walker
+  SpectralOptions clustering{.kMin = 2, .kMax = 10};
+  // Runtime cap on a cluster's noise std (relative command). The measured value (0.6-0.9 on the
+  // shipped dlib recordings) also holds the timing errors of the detected transitions and the
+  // tracker's artefacts, not only motor variability; the thesis shows "subtle" variations.
+  double maxNoiseStd = 0.3;
+};
+
+// Region of an iBUG marker: 0 jaw, 1 brows, 2 nose, 3 eyes, 4 mouth.
+int markerRegion(int marker);
+const char* regionName(int region);
+
+struct MotionData {
+  std::vector<FaceSignals> recordings;
+  MarkerAxes axes;
+  std::array<MarkerAxisStats, kMarkers> axisStats{};
+  std::vector<Eigen::MatrixXd> axisSignals;  // per recording: frames x axes
+  std::vector<Transition> transitions;       // all axes, all recordings
+  std::vector<TransitionCounts> counts;      // per recording
+};
+
+// fixedAxes: project on these axes instead of fitting new ones (held-out data).
+core::Result<MotionData> prepareMotionData(std::span<const LandmarkTrack> tracks,
+                                           const TrainOptions& options,
+                                           const MarkerAxes* fixedAxes = nullptr);
+
+struct AxisModels {
+  std::vector<HammersteinModel> models;  // per axis
+  std::vector<std::string> source;       // "axis", "region:<name>", "global"
+  std::vector<int> trainTransitions;     // own transitions per axis
+  std::vector<double> medianDurationS;   // per axis (falls back like the models)
+};
+
+// linear = true fits the ARX baseline (N(e) = e) with the same orders and procedure.
+core::Result<AxisModels> fitAxisModels(const MotionData& data, const TrainOptions& options,
+                                       bool linear);
+
+// Full training. What was found and chosen (counts per recording, axes, model sources,
+// clustering, AR fits) is reported in DynamicsParams::training.
+core::Result<DynamicsParams> trainDynamics(std::span<const LandmarkTrack> tracks,
+                                           const TrainOptions& options);
+
+// The per-transition variability measurements behind Figure 5.6 (and the AR fit).
+struct VariabilityData {
+  std::vector<double> amplitude, stdDelta;      // one per transition
+  std::vector<std::vector<double>> normalized;  // per transition (see variability.h)
+  std::vector<int> axis;                        // per transition
+};
+VariabilityData measureVariability(const MotionData& data, const AxisModels& models,
+                                   const TrainOptions& options);
+
+}  // namespace mimic::avatar

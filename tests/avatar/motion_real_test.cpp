@@ -1,0 +1,122 @@
+// Motion models on real recordings (issue 4): traces are made by the mimic binary itself
+// (`mimic replay --headless --trace`) from three short recordings of ../shared/recordings, so
+// the test runs on a fresh machine; they are cached in MIMIC_TEST_TMP/traces. About 30 s
+// the first time (dlib tracking of 760 frames), a few seconds afterwards.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <unistd.h>
+
+#include "avatar/motion/dynamics_evaluation.h"
+#include "avatar/motion/motion_models.h"
+
+namespace mimic::avatar {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Returns the trace of a shared recording, making it with MIMIC_BINARY when missing; "" when it
+// cannot be made (the reason in *why).
+std::string traceFor(const std::string& video, std::string* why) {
+  const fs::path src = fs::path(MIMIC_SHARED_DIR) / "recordings" / video;
+  if (!fs::exists(src)) {
+    *why = src.string() + " is missing";
+    return "";
+  }
+  const fs::path dir = fs::path(MIMIC_TEST_TMP) / "traces";
+  fs::create_directories(dir);
+  const fs::path trace = dir / (src.stem().string() + ".jsonl");
+  if (fs::exists(trace)) return trace.string();
+  // ctest runs test cases as parallel processes: each makes its own copy under a unique name
+  // and renames it into place (atomic), so no process reads or moves another's partial file.
+  const std::string mine = trace.string() + "." + std::to_string(::getpid());
+  const std::string cmd = std::string("\"") + MIMIC_BINARY + "\" replay \"" + src.string() +
+                          "\" --headless --trace \"" + mine + "\" > \"" + mine + ".log\" 2>&1";
+  if (std::system(cmd.c_str()) != 0 || !fs::exists(mine)) {
+    *why = "mimic replay failed for " + video + " (see " + mine + ".log)";
+    return "";
+  }
+  std::error_code ec;
+  fs::rename(mine, trace, ec);
+  if (ec) {
+    *why = "cannot move " + mine + " to " + trace.string() + ": " + ec.message();
+    return "";
+  }
+  return trace.string();
+}
+
+class RealRecordings : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    for (const char* v :
+         {"lp_d18_mouth_laugh.mp4", "pexels_langer_sad_to_joy.mp4", "single_face_smile.mp4"}) {
+      std::string why;
+      const std::string path = traceFor(v, &why);
+      if (path.empty()) {
+        skipReason_ = why;
+        return;
+      }
+      auto t = readLandmarkTrack(path);
+      ASSERT_TRUE(t) << t.error().message;
+      tracks_.push_back(std::move(*t));
+    }
+  }
+  void SetUp() override {
+    // Not a skip: a fresh machine has the recordings and the binary, so this must run.
+    if (!skipReason_.empty()) FAIL() << skipReason_;
+  }
+  static inline std::vector<LandmarkTrack> tracks_;
+  static inline std::string skipReason_;
+};
+
+TEST_F(RealRecordings, HammersteinBeatsArxAndInterpolationsOnHeldOutTransitions) {
+  EvalOptions o;
+  o.split = "time";  // train on the first 70 % of each recording, test on the last 30 %
+  auto res = evaluateDynamics(tracks_, o);
+  ASSERT_TRUE(res) << res.error().message;
+  const auto& r = res->report;
+  const double h = r["hammerstein"]["rms_error"], a = r["arx"]["rms_error"],
+               s = r["smoothstep"]["rms_error"], l = r["linear_interp"]["rms_error"];
+  RecordProperty("hammerstein", std::to_string(h));
+  RecordProperty("arx", std::to_string(a));
+  std::printf(
+      "held-out rms/amplitude: hammerstein %.4f arx %.4f smoothstep %.4f linear %.4f (n %d)\n", h,
+      a, s, l, r["hammerstein"]["n_test"].get<int>());
+  EXPECT_GE(r["hammerstein"]["n_test"].get<int>(), 100);
+  // Measured at 0.168 / 0.177 / 0.173 / 0.180 (Debian 12 dlib 19.24): dlib jitter puts a floor of
+  // ~0.15 under every method, so the margins are a few percent, not the thesis's mocap gap.
+  EXPECT_LT(h, a);
+  EXPECT_LT(h, s);
+  EXPECT_LT(h, l);
+  EXPECT_LT(h, 0.25);
+}
+
+TEST_F(RealRecordings, TrainingFindsTransitionsAxesClustersAndLinearNoiseLaw) {
+  auto p = trainDynamics(tracks_, {});
+  ASSERT_TRUE(p) << p.error().message;
+  EXPECT_GE(p->training["transitions"].get<int>(), 300);
+  // Second axes go mainly to the mouth and the jaw contour, never to the eyes. (On these
+  // laughing clips the head pitches a lot, which also gives the nose tip and a brow end one.)
+  int two = 0, mouthOrJaw = 0;
+  for (int m = 0; m < kMarkers; ++m) {
+    int n = 0;
+    for (const AxisDynamics& a : p->axes) n += a.marker == m;
+    if (n != 2) continue;
+    ++two;
+    mouthOrJaw += m <= 16 || m >= 48;
+    EXPECT_FALSE(m >= 36 && m <= 47) << "eye marker " << m << " got two axes";
+  }
+  EXPECT_GE(two, 4);
+  EXPECT_GE(mouthOrJaw, 0.75 * two);
+  EXPECT_GE(p->clusters.size(), 3u);
+  EXPECT_LE(p->clusters.size(), 8u);
+  // Figure 5.6: the recovered command noise grows with the command amplitude.
+  EXPECT_TRUE(p->noiseFit.growsLinearly);
+  EXPECT_GT(p->noiseFit.slope, 0.0);
+  auto m = MotionModels::create(*p, 1);
+  EXPECT_TRUE(m);
+}
+
+}  // namespace
+}  // namespace mimic::avatar
