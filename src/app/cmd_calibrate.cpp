@@ -12,6 +12,7 @@
 #include "analysis/person_model/calibration.h"
 #include "analysis/person_model/person_model.h"
 #include "app/command.h"
+#include "avatar/motion/dynamics_params.h"
 
 namespace mimic::app {
 
@@ -160,10 +161,22 @@ void registerCalibrateCommands(CLI::App& app, CommandContext& context) {
   {
     auto path = std::make_shared<std::string>();
     auto json = std::make_shared<bool>(false);
-    CLI::App* cmd = app.add_subcommand("inspect", "Describe a person model file");
-    cmd->add_option("model", *path, "Person model written by `mimic calibrate`")->required();
+    CLI::App* cmd = app.add_subcommand(
+        "inspect", "Describe a person model or a motion-dynamics file (.json)");
+    cmd->add_option("model", *path,
+                    "Person model written by `mimic calibrate`, or dynamics written by "
+                    "`mimic train-dynamics` (e.g. config/dynamics_default.json)")
+        ->required();
     cmd->add_flag("--json", *json, "Print JSON (the only format so far)");
     cmd->callback([&context, path] {
+      if (std::filesystem::path(*path).extension() == ".json") {
+        // Per-marker coefficients, N, settling times, AR(3) and clusters (thesis ch. 5).
+        auto summary = avatar::summarizeDynamicsFile(*path);
+        if (!summary) return context.fail(summary.error().message);
+        std::printf("%s\n", summary->dump(2).c_str());
+        context.exitCode = 0;
+        return;
+      }
       auto model = analysis::loadPersonModel(*path);
       if (!model) return context.fail(model.error().message);
       std::printf("%s\n", describePersonModel(*model).dump(2).c_str());

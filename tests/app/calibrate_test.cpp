@@ -8,6 +8,7 @@
 
 #include "analysis/person_model/person_model.h"
 #include "app/command.h"
+#include "run_binary.h"
 
 namespace mimic::app {
 namespace {
@@ -46,11 +47,30 @@ TEST(CalibrateCommandTest, CalibratesAndInspectsARecording) {
 }
 
 TEST(CalibrateCommandTest, InspectReportsAMissingModel) {
-  testing::internal::CaptureStderr();
+  ::testing::internal::CaptureStderr();
   EXPECT_EQ(runCli({"inspect", "/nonexistent/x.model", "--json"}), 1);
-  EXPECT_EQ(testing::internal::GetCapturedStderr(),
+  EXPECT_EQ(::testing::internal::GetCapturedStderr(),
             "mimic: error: /nonexistent/x.model: no such file\n");
 }
 
 }  // namespace
 }  // namespace mimic::app
+
+namespace mimic::testing {
+namespace {
+
+TEST(InspectDynamics, ShippedDefaultsShowPerMarkerModelsAndClusters) {
+  RunResult r = runMimic(std::string("inspect ") + MIMIC_SOURCE_DIR +
+                             "/config/dynamics_default.json --json",
+                         "inspect_dynamics");
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  auto j = nlohmann::json::parse(r.out);
+  ASSERT_TRUE(j.contains("markers")) << r.out.substr(0, 400);
+  EXPECT_EQ(j["markers"].size(), 68u);
+  ASSERT_TRUE(j.contains("clusters"));
+  EXPECT_GE(j["clusters"].size(), 2u);
+  for (const auto& c : j["clusters"]) EXPECT_EQ(c["ar_phi"].size(), 3u) << "AR(3) per cluster";
+}
+
+}  // namespace
+}  // namespace mimic::testing
