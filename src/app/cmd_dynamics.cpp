@@ -21,6 +21,11 @@ struct DynamicsArgs {  // defaults from the library's option structs
   bool noRefine = false;
   int clusters = 0;
   int minAxisTransitions = avatar::TrainOptions{}.minAxisTransitions;
+  std::string pooling = avatar::poolingName(avatar::TrainOptions{}.pooling);
+  bool recordedStart = !avatar::TrainOptions{}.restStart;
+  int switchLead = avatar::TransitionOptions{}.switchLead;
+  bool weightPerSample = !avatar::IdentifyOptions{}.weightPerTransition;
+  std::vector<double> scaleFactors = avatar::IdentifyOptions{}.scaleFactors;
 };
 
 void addModelOptions(CLI::App* cmd, DynamicsArgs& a) {
@@ -40,6 +45,27 @@ void addModelOptions(CLI::App* cmd, DynamicsArgs& a) {
                   "Fewer transitions on an axis: it uses its face region's model")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
+  cmd->add_option("--pooling", a.pooling,
+                  "Transitions a model is fitted on: axis (own, else region, else all; iod units), "
+                  "region or global (all axes of the region / face, each in units of its own "
+                  "amplitude scale)")
+      ->check(CLI::IsMember({"axis", "region", "global"}))
+      ->capture_default_str();
+  cmd->add_flag("--recorded-start", a.recordedStart,
+                "Simulate from the recorded samples before the command switch instead of from "
+                "rest at the start value");
+  cmd->add_option("--n-scales", a.scaleFactors,
+                  "Saturation scales of N, in multiples of the median training amplitude")
+      ->expected(1, avatar::kMaxBasis - 1)
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  cmd->add_flag("--weight-per-sample", a.weightPerSample,
+                "Refine on the error summed over samples (long transitions weigh more) instead of "
+                "each transition's mean squared error");
+  cmd->add_option("--switch-lead", a.switchLead,
+                  "Command switch, in samples before the detected 5% onset of a transition")
+      ->check(CLI::Range(0, 6))
+      ->capture_default_str();
 }
 
 avatar::TrainOptions trainOptions(const DynamicsArgs& a) {
@@ -49,6 +75,13 @@ avatar::TrainOptions trainOptions(const DynamicsArgs& a) {
   o.identify.refine = !a.noRefine;
   o.clustering.kFixed = a.clusters;
   o.minAxisTransitions = a.minAxisTransitions;
+  o.pooling = a.pooling == "axis"     ? avatar::ModelPooling::kAxis
+              : a.pooling == "global" ? avatar::ModelPooling::kGlobal
+                                      : avatar::ModelPooling::kRegion;
+  o.restStart = !a.recordedStart;
+  o.identify.weightPerTransition = !a.weightPerSample;
+  o.identify.scaleFactors = a.scaleFactors;
+  o.transitions.switchLead = a.switchLead;
   return o;
 }
 
@@ -144,10 +177,15 @@ void registerDynamicsCommands(CLI::App& app, CommandContext& context) {
       }
       const auto& r = res->report;
       std::printf("split: %s\n", r["split"].get<std::string>().c_str());
-      std::printf("%-16s %10s %12s %7s\n", "method", "rms_error", "median_error", "n_test");
+      std::printf("%-16s %10s %12s %7s %22s\n", "method", "rms_error", "median_error", "n_test",
+                  "rms_error_vs_smoothed");
       for (const char* m : avatar::kEvalMethods)
-        std::printf("%-16s %10.4f %12.4f %7d\n", m, r[m]["rms_error"].get<double>(),
-                    r[m]["median_error"].get<double>(), r[m]["n_test"].get<int>());
+        std::printf("%-16s %10.4f %12.4f %7d %22.4f\n", m, r[m]["rms_error"].get<double>(),
+                    r[m]["median_error"].get<double>(), r[m]["n_test"].get<int>(),
+                    r[m]["rms_error_vs_smoothed"].get<double>());
+      std::printf("%-16s %10.4f %12.4f  (smoothed recording vs raw: the tracker-jitter floor)\n",
+                  "jitter_floor", r["jitter_floor"]["rms_error"].get<double>(),
+                  r["jitter_floor"]["median_error"].get<double>());
     });
   }
 }

@@ -84,12 +84,40 @@ TEST_F(RealRecordings, HammersteinBeatsArxAndInterpolationsOnHeldOutTransitions)
       "held-out rms/amplitude: hammerstein %.4f arx %.4f smoothstep %.4f linear %.4f (n %d)\n", h,
       a, s, l, r["hammerstein"]["n_test"].get<int>());
   EXPECT_GE(r["hammerstein"]["n_test"].get<int>(), 100);
-  // Measured at 0.168 / 0.177 / 0.173 / 0.180 (Debian 12 dlib 19.24): dlib jitter puts a floor of
-  // ~0.15 under every method, so the margins are a few percent, not the thesis's mocap gap.
+  // Measured at 0.163 / 0.172 / 0.173 / 0.180 (Debian 12 dlib 19.24). Most of what is left is
+  // the unpredictable speed of each transition, not jitter (see the next test and
+  // docs/dynamics.md), so the margins are several percent, not the thesis's mocap gap.
   EXPECT_LT(h, a);
   EXPECT_LT(h, s);
   EXPECT_LT(h, l);
   EXPECT_LT(h, 0.25);
+}
+
+TEST_F(RealRecordings, EvaluationReportsJitterFloorOracleAndAmplitudeBins) {
+  EvalOptions o;
+  o.split = "time";
+  auto res = evaluateDynamics(tracks_, o);
+  ASSERT_TRUE(res) << res.error().message;
+  const auto& r = res->report;
+  const double floor = r["jitter_floor"]["rms_error"], oracle = r["oracle_smoothstep"]["rms_error"];
+  std::printf("jitter floor %.4f, smoothstep with each transition's own duration %.4f\n", floor,
+              oracle);
+  // The smoothed recording is closer to the raw one than any predictor; knowing each
+  // transition's duration beats the median duration; every method is closer to the smoothed
+  // recording than to the raw one (jitter is part of the raw error).
+  EXPECT_GT(floor, 0.0);
+  EXPECT_LT(floor, oracle);
+  EXPECT_LT(oracle, r["smoothstep"]["rms_error"].get<double>());
+  for (const char* m : {"hammerstein", "arx", "smoothstep", "linear_interp"}) {
+    EXPECT_LT(r[m]["rms_error_vs_smoothed"].get<double>(), r[m]["rms_error"].get<double>()) << m;
+    EXPECT_GT(r[m]["rms_error"].get<double>(), floor) << m;
+  }
+  int binned = 0;
+  for (const auto& [name, bin] : r["amplitude_bins"]["bins"].items())
+    binned += bin["n_test"].get<int>();
+  EXPECT_EQ(binned, r["hammerstein"]["n_test"].get<int>());
+  EXPECT_EQ(r["pooling"], "global");
+  EXPECT_EQ(r["start"], "rest at the start value");
 }
 
 TEST_F(RealRecordings, TrainingFindsTransitionsAxesClustersAndLinearNoiseLaw) {

@@ -13,11 +13,13 @@ double median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
-double transitionError(const StepRecord& r, const std::vector<double>& pred) {
+// RMS over the samples after the switch of (pred - reference) / amplitude.
+double transitionError(const StepRecord& r, const std::vector<double>& pred,
+                       const std::vector<double>& reference) {
   double sum = 0;
   int n = 0;
-  for (size_t k = r.history; k < r.y.size(); ++k, ++n) {
-    const double d = (pred[k] - r.y[k]) / r.amplitude;
+  for (size_t k = r.history; k < reference.size(); ++k, ++n) {
+    const double d = (pred[k] - reference[k]) / r.amplitude;
     sum += std::isfinite(d) ? d * d : 1e6;
   }
   return n ? std::sqrt(sum / n) : 0.0;
@@ -42,6 +44,37 @@ struct Fold {
   std::string name;
   std::vector<LandmarkTrack> train, test;
 };
+
+// Amplitude bins, relative to the axis's training amplitude scale (median |amplitude|).
+constexpr double kBinEdges[] = {0.5, 1.0, 2.0};
+constexpr int kBins = 4;
+constexpr const char* kBinNames[kBins] = {"<0.5x", "0.5-1x", "1-2x", ">=2x"};
+
+int amplitudeBin(double relative) {
+  int b = 0;
+  while (b < kBins - 1 && relative >= kBinEdges[b]) ++b;
+  return b;
+}
+
+// Squared per-transition errors of one method, overall and per amplitude bin.
+struct Errors {
+  std::vector<double> sq, per, sqSmooth;
+  std::vector<double> binSq[kBins], binSqSmooth[kBins];
+  void add(double raw, double smooth, int bin) {
+    sq.push_back(raw * raw);
+    per.push_back(raw);
+    sqSmooth.push_back(smooth * smooth);
+    binSq[bin].push_back(raw * raw);
+    binSqSmooth[bin].push_back(smooth * smooth);
+  }
+};
+
+double rootMean(const std::vector<double>& sq) {
+  if (sq.empty()) return NAN;
+  double m = 0;
+  for (double v : sq) m += v;
+  return std::sqrt(m / sq.size());
+}
 
 }  // namespace
 
@@ -98,11 +131,12 @@ core::Result<EvalResult> evaluateDynamics(std::span<const LandmarkTrack> tracks,
                       "\" (expected recording, time or auto)");
   }
 
-  std::vector<double> sq[kEvalMethodCount], per[kEvalMethodCount];
+  Errors err[kEvalMethodCount], floor, oracle;
   std::vector<EvalCase> cases;
   nlohmann::json foldReports = nlohmann::json::array();
   int wins = 0, total = 0;
   std::vector<double> allAmp, allDur;
+  int binWins[kBins] = {}, binTotal[kBins] = {};
   for (const Fold& f : folds) {
     auto train = prepareMotionData(f.train, o.train);
     if (!train) return std::unexpected(train.error());
@@ -117,7 +151,8 @@ core::Result<EvalResult> evaluateDynamics(std::span<const LandmarkTrack> tracks,
     auto test = prepareMotionData(f.test, o.train, &train->axes);
     if (!test) return std::unexpected(test.error());
     const double rate = train->recordings.front().rateHz;
-    double foldSq[kEvalMethodCount] = {};
+    double foldSq[kEvalMethodCount] = {}, foldFloorSq = 0;
+    Errors foldErr[4];
     for (const Transition& t : train->transitions) {
       allAmp.push_back(std::abs(t.amplitude()));
       allDur.push_back(t.durationSamples() / rate);
@@ -129,35 +164,71 @@ core::Result<EvalResult> evaluateDynamics(std::span<const LandmarkTrack> tracks,
       c.marker = train->axes.axes[t.axis].marker;
       c.record = toStepRecord(t);
       const StepRecord& r = c.record;
+      // Every method starts from the same state: rest at the start value (restStart), or the
+      // recorded samples before the switch.
+      const StepRecord sim = toStepRecord(t, o.train.restStart);
       const HammersteinModel* models[4] = {&hamm->models[t.axis], &arx->models[t.axis],
                                            &hammLs->models[t.axis], &arxLs->models[t.axis]};
       const int slots[4] = {0, 1, 4, 5};
       for (int i = 0; i < 4; ++i) {
         c.prediction[slots[i]].resize(r.y.size());
-        simulateClosedLoop(*models[i], r.u, r.y, r.history, c.prediction[slots[i]]);
+        simulateClosedLoop(*models[i], sim.u, sim.y, sim.history, c.prediction[slots[i]]);
       }
+      // Training-set median duration of the axis (hamm and arx share it), started at the same
+      // switch as the models.
       const int duration =
           std::max(1, static_cast<int>(std::lround(hamm->medianDurationS[t.axis] * rate)));
       c.prediction[2] = interpolate(r, t.startValue, t.targetValue, duration, true);
       c.prediction[3] = interpolate(r, t.startValue, t.targetValue, duration, false);
+      // Zero-phase smoothed recording: the reference without most of the tracker jitter. Its
+      // own error against the raw recording estimates the jitter floor no causal predictor can
+      // go below.
+      const std::vector<double> smooth = smoothSignal(t.y);
+      const int bin = amplitudeBin(r.amplitude / hamm->amplitudeScale[t.axis]);
+      const double floorErr = transitionError(r, smooth, r.y);
+      floor.add(floorErr, 0.0, bin);
+      // Oracle: smoothstep with the duration that fits this very test transition best. What
+      // is left is not a matter of speed: shape, onset and plateau drift, and jitter.
+      double best = INFINITY, bestSmooth = INFINITY;
+      for (int d = 1; d <= 60; ++d) {
+        const std::vector<double> p = interpolate(r, t.startValue, t.targetValue, d, true);
+        const double e = transitionError(r, p, r.y);
+        if (e < best) {
+          best = e;
+          bestSmooth = transitionError(r, p, smooth);
+        }
+      }
+      oracle.add(best, bestSmooth, bin);
+      foldFloorSq += floorErr * floorErr;
       for (int m = 0; m < kEvalMethodCount; ++m) {
-        c.error[m] = transitionError(r, c.prediction[m]);
-        sq[m].push_back(c.error[m] * c.error[m]);
-        per[m].push_back(c.error[m]);
+        c.error[m] = transitionError(r, c.prediction[m], r.y);
+        err[m].add(c.error[m], transitionError(r, c.prediction[m], smooth), bin);
         foldSq[m] += c.error[m] * c.error[m];
+        if (m < 4) foldErr[m].add(c.error[m], 0.0, bin);
       }
       wins += c.error[0] < c.error[1];
       ++total;
+      binWins[bin] += c.error[0] < c.error[1];
+      ++binTotal[bin];
       cases.push_back(std::move(c));
     }
+    const size_t nTest = test->transitions.size();
     nlohmann::json fr = {{"test", f.name},
                          {"train_recordings", f.train.size()},
                          {"n_train", train->transitions.size()},
-                         {"n_test", test->transitions.size()}};
-    for (int m = 0; m < 4; ++m)
-      fr[kEvalMethods[m]] = test->transitions.empty()
-                                ? nlohmann::json(nullptr)
-                                : nlohmann::json(std::sqrt(foldSq[m] / test->transitions.size()));
+                         {"n_test", nTest}};
+    auto foldValue = [&](double s) {
+      return nTest ? nlohmann::json(std::sqrt(s / nTest)) : nlohmann::json(nullptr);
+    };
+    for (int m = 0; m < 4; ++m) fr[kEvalMethods[m]] = foldValue(foldSq[m]);
+    fr["jitter_floor"] = foldValue(foldFloorSq);
+    nlohmann::json foldBins = nlohmann::json::object();
+    for (int b = 0; b < kBins; ++b) {
+      nlohmann::json e = {{"n_test", foldErr[0].binSq[b].size()}};
+      for (int m = 0; m < 4; ++m) e[kEvalMethods[m]] = rootMean(foldErr[m].binSq[b]);
+      foldBins[kBinNames[b]] = e;
+    }
+    fr["rms_error_by_amplitude"] = foldBins;
     foldReports.push_back(fr);
   }
 
@@ -165,18 +236,63 @@ core::Result<EvalResult> evaluateDynamics(std::span<const LandmarkTrack> tracks,
   nlohmann::json& j = res.report;
   j["split"] = splitText;
   j["internal_rate_hz"] = kInternalRateHz;
+  j["pooling"] = poolingName(o.train.pooling);
+  j["start"] = o.train.restStart ? "rest at the start value" : "recorded samples before the switch";
   j["error_definition"] =
       "per transition: RMS over the samples after the command switch of (prediction - recorded) "
-      "/ |amplitude|, simulated from the recorded start with the recorded target; rms_error = "
-      "sqrt(mean over test transitions of the squared per-transition error)";
+      "/ |amplitude|, simulated from the start with the recorded target; rms_error = "
+      "sqrt(mean over test transitions of the squared per-transition error); "
+      "rms_error_vs_smoothed: the same against the zero-phase smoothed recording (Gaussian, "
+      "sigma 1 sample); jitter_floor: the smoothed recording's own rms_error";
+  auto binsJson = [&](const Errors& e, bool smooth) {
+    nlohmann::json b = nlohmann::json::object();
+    for (int i = 0; i < kBins; ++i)
+      b[kBinNames[i]] = rootMean(smooth ? e.binSqSmooth[i] : e.binSq[i]);
+    return b;
+  };
   for (int m = 0; m < kEvalMethodCount; ++m) {
-    double mean = 0;
-    for (double v : sq[m]) mean += v;
-    j[kEvalMethods[m]] = {{"rms_error", sq[m].empty() ? NAN : std::sqrt(mean / sq[m].size())},
-                          {"median_error", median(per[m])},
-                          {"n_test", sq[m].size()}};
+    j[kEvalMethods[m]] = {{"rms_error", rootMean(err[m].sq)},
+                          {"median_error", median(err[m].per)},
+                          {"n_test", err[m].sq.size()},
+                          {"rms_error_vs_smoothed", rootMean(err[m].sqSmooth)},
+                          {"rms_error_by_amplitude", binsJson(err[m], false)},
+                          {"rms_error_vs_smoothed_by_amplitude", binsJson(err[m], true)}};
   }
+  j["oracle_smoothstep"] = {
+      {"definition", "smoothstep with the duration fitted on each test transition itself"},
+      {"rms_error", rootMean(oracle.sq)},
+      {"median_error", median(oracle.per)},
+      {"rms_error_vs_smoothed", rootMean(oracle.sqSmooth)},
+      {"rms_error_by_amplitude", binsJson(oracle, false)}};
+  j["jitter_floor"] = {{"rms_error", rootMean(floor.sq)},
+                       {"median_error", median(floor.per)},
+                       {"rms_error_by_amplitude", binsJson(floor, false)}};
+  nlohmann::json bins = nlohmann::json::object();
+  for (int i = 0; i < kBins; ++i)
+    bins[kBinNames[i]] = {{"n_test", binTotal[i]},
+                          {"hammerstein_beats_arx_fraction",
+                           binTotal[i] ? static_cast<double>(binWins[i]) / binTotal[i] : 0.0}};
+  j["amplitude_bins"] = {
+      {"definition", "|amplitude| / the axis's training amplitude scale (median |amplitude|)"},
+      {"bins", bins}};
   j["hammerstein_beats_arx_fraction"] = total ? static_cast<double>(wins) / total : 0.0;
+  // Paired comparison of the squared per-transition errors, hammerstein minus each other method:
+  // mean and its standard error (the transitions of one recording are not independent, so read
+  // it as a lower bound on the uncertainty).
+  nlohmann::json paired = nlohmann::json::object();
+  for (int m = 1; m < 4; ++m) {
+    const size_t n = err[0].sq.size();
+    double mean = 0, var = 0;
+    for (size_t i = 0; i < n; ++i) mean += err[0].sq[i] - err[m].sq[i];
+    mean = n ? mean / n : NAN;
+    for (size_t i = 0; i < n; ++i) {
+      const double d = err[0].sq[i] - err[m].sq[i] - mean;
+      var += d * d;
+    }
+    paired[kEvalMethods[m]] = {{"mean_sq_difference", mean},
+                               {"standard_error", n > 1 ? std::sqrt(var / (n - 1) / n) : NAN}};
+  }
+  j["hammerstein_minus"] = paired;
   j["folds"] = foldReports;
   // Amplitude-dependent durations in the training transitions (what a linear model cannot do).
   double r = NAN;

@@ -27,7 +27,8 @@ struct AxisDynamics {
   int marker = 0;
   Eigen::Vector2d direction = Eigen::Vector2d::UnitY();  // unit, canonical frame
   HammersteinModel model;
-  std::string source = "generic";  // "axis", "region:<name>", "global" or "generic"
+  std::string source = "generic";  // "axis", "region:<name>", "global", the last two with
+                                   // "/scaled" (amplitude-normalised pool), or "generic"
   int trainTransitions = 0;        // transitions of this axis used in training
   int cluster = 0;                 // noise cluster index
   double medianDurationS = 0.4;    // of the training transitions (interpolation baselines)

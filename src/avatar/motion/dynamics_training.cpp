@@ -68,65 +68,105 @@ core::Result<MotionData> prepareMotionData(std::span<const LandmarkTrack> tracks
   return d;
 }
 
+const char* poolingName(ModelPooling pooling) {
+  switch (pooling) {
+    case ModelPooling::kAxis: return "axis";
+    case ModelPooling::kRegion: return "region";
+    case ModelPooling::kGlobal: return "global";
+  }
+  return "?";
+}
+
+namespace {
+
+StepRecord scaled(StepRecord r, double s) {
+  for (double& v : r.u) v /= s;
+  for (double& v : r.y) v /= s;
+  r.amplitude /= s;
+  return r;
+}
+
+}  // namespace
+
 core::Result<AxisModels> fitAxisModels(const MotionData& data, const TrainOptions& options,
                                        bool linear) {
   const int nAxes = data.axes.size();
   const double rate = data.recordings.front().rateHz;
   std::vector<std::vector<StepRecord>> perAxis(nAxes);
-  std::vector<std::vector<double>> durations(nAxes);
+  std::vector<std::vector<double>> durations(nAxes), amplitudes(nAxes);
   for (const Transition& t : data.transitions) {
-    perAxis[t.axis].push_back(toStepRecord(t));
+    perAxis[t.axis].push_back(toStepRecord(t, options.restStart));
     durations[t.axis].push_back(t.durationSamples() / rate);
+    amplitudes[t.axis].push_back(std::abs(t.amplitude()));
   }
   IdentifyOptions io = options.identify;
   io.linear = linear;
 
-  std::vector<StepRecord> all;
-  std::vector<double> allDur;
-  std::vector<std::vector<StepRecord>> perRegion(kRegions);
-  std::vector<std::vector<double>> regionDur(kRegions);
+  // Durations and amplitude scales: own when the axis has enough transitions, else pooled.
+  std::vector<double> allDur, allAmp;
+  std::vector<std::vector<double>> regionDur(kRegions), regionAmp(kRegions);
   for (int a = 0; a < nAxes; ++a) {
     const int reg = markerRegion(data.axes.axes[a].marker);
     for (size_t i = 0; i < perAxis[a].size(); ++i) {
-      all.push_back(perAxis[a][i]);
-      perRegion[reg].push_back(perAxis[a][i]);
       allDur.push_back(durations[a][i]);
+      allAmp.push_back(amplitudes[a][i]);
       regionDur[reg].push_back(durations[a][i]);
+      regionAmp[reg].push_back(amplitudes[a][i]);
+    }
+  }
+  if (allDur.empty()) return core::fail("training: no transitions found");
+  AxisModels out;
+  for (int a = 0; a < nAxes; ++a) {
+    const int reg = markerRegion(data.axes.axes[a].marker);
+    const bool own = static_cast<int>(perAxis[a].size()) >= options.minAxisTransitions;
+    const bool region = static_cast<int>(regionDur[reg].size()) >= options.minRegionTransitions;
+    out.medianDurationS.push_back(medianOf(own ? durations[a] : region ? regionDur[reg] : allDur));
+    const bool ownScale = static_cast<int>(perAxis[a].size()) >= options.minScaleTransitions;
+    out.amplitudeScale.push_back(
+        medianOf(ownScale ? amplitudes[a] : region ? regionAmp[reg] : allAmp));
+    out.trainTransitions.push_back(static_cast<int>(perAxis[a].size()));
+  }
+
+  // Pools: absolute units for kAxis, per-axis amplitude units otherwise.
+  const bool normalise = options.pooling != ModelPooling::kAxis;
+  std::vector<StepRecord> all;
+  std::vector<std::vector<StepRecord>> perRegion(kRegions);
+  for (int a = 0; a < nAxes; ++a) {
+    const int reg = markerRegion(data.axes.axes[a].marker);
+    for (const StepRecord& r : perAxis[a]) {
+      StepRecord x = normalise ? scaled(r, out.amplitudeScale[a]) : r;
+      if (options.pooling != ModelPooling::kGlobal) perRegion[reg].push_back(x);
+      all.push_back(std::move(x));
     }
   }
   auto global = identifyHammerstein(all, io);
   if (!global)
     return core::fail("training: global model from " + std::to_string(all.size()) +
                       " transitions failed: " + global.error().message);
-  const double globalDur = medianOf(allDur);
   std::vector<HammersteinModel> regionModel(kRegions, global->model);
   std::vector<std::string> regionSource(kRegions, "global");
-  std::vector<double> regionMedian(kRegions, globalDur);
   for (int r = 0; r < kRegions; ++r) {
     if (static_cast<int>(perRegion[r].size()) < options.minRegionTransitions) continue;
     if (auto m = identifyHammerstein(perRegion[r], io)) {
       regionModel[r] = m->model;
       regionSource[r] = std::string("region:") + regionName(r);
-      regionMedian[r] = medianOf(regionDur[r]);
     }
   }
-  AxisModels out;
   for (int a = 0; a < nAxes; ++a) {
     const int reg = markerRegion(data.axes.axes[a].marker);
     HammersteinModel model = regionModel[reg];
     std::string source = regionSource[reg];
-    double dur = regionMedian[reg];
-    if (static_cast<int>(perAxis[a].size()) >= options.minAxisTransitions) {
+    if (normalise) {
+      model = rescaledModel(std::move(model), out.amplitudeScale[a]);
+      source += "/scaled";
+    } else if (out.trainTransitions[a] >= options.minAxisTransitions) {
       if (auto m = identifyHammerstein(perAxis[a], io)) {
         model = m->model;
         source = "axis";
-        dur = medianOf(durations[a]);
       }
     }
     out.models.push_back(std::move(model));
     out.source.push_back(std::move(source));
-    out.trainTransitions.push_back(static_cast<int>(perAxis[a].size()));
-    out.medianDurationS.push_back(dur);
   }
   return out;
 }
@@ -135,7 +175,7 @@ VariabilityData measureVariability(const MotionData& data, const AxisModels& mod
                                    const TrainOptions& options) {
   VariabilityData v;
   for (const Transition& t : data.transitions) {
-    StepRecord r = toStepRecord(t);
+    StepRecord r = toStepRecord(t, options.restStart);
     if (options.smoothBeforeInversion) r.y = smoothSignal(r.y);
     const CommandPerturbation p =
         recoverCommandPerturbation(models.models[t.axis], r, options.minCommandFraction);
@@ -243,6 +283,8 @@ core::Result<DynamicsParams> trainDynamics(std::span<const LandmarkTrack> tracks
                 {"axes", data->axes.size()},
                 {"markers_with_two_axes", two},
                 {"model_sources", sources},
+                {"pooling", poolingName(options.pooling)},
+                {"rest_start", options.restStart},
                 {"orders", {{"p", options.identify.p}, {"q", options.identify.q}}},
                 {"n_scale_factors", options.identify.scaleFactors},
                 {"refined_on_simulation_error", options.identify.refine},

@@ -23,12 +23,33 @@
 
 namespace mimic::avatar {
 
+// Which transitions an axis's model is identified from.
+enum class ModelPooling {
+  // Own transitions when the axis has at least minAxisTransitions, else its face region's
+  // (at least minRegionTransitions), else all; in absolute iod units.
+  kAxis,
+  // The transitions of every axis of the face region (fewer than minRegionTransitions: all),
+  // each axis's trajectories divided by its own amplitude scale (median |amplitude| of its
+  // training transitions) so that one model serves markers that move 0.02 iod and 0.2 iod
+  // alike; the model is mapped back per axis by scaling the N scales by the axis's scale
+  // (lambda N(e / lambda) keeps the N family). A region of tens of markers gives hundreds of
+  // transitions where one axis gives tens: the per-axis models overfit the recordings they were
+  // trained on (leave-one-recording-out).
+  kRegion,
+  kGlobal,  // as kRegion, all axes in one pool
+};
+
 struct TrainOptions {
   AxisOptions axes;
   TransitionOptions transitions;
   IdentifyOptions identify;
   int minAxisTransitions = 20;    // fewer: the axis uses its region's model
   int minRegionTransitions = 12;  // fewer: the region uses the global model
+  int minScaleTransitions = 5;    // fewer: an axis's amplitude scale is its region's (or all)
+  ModelPooling pooling = ModelPooling::kGlobal;
+  // Simulate (refine and evaluate) from rest at the start value rather than from the recorded,
+  // jittered samples before the switch (see toStepRecord).
+  bool restStart = true;
   double minCommandFraction = 0.3;
   bool smoothBeforeInversion = true;  // strip tracker jitter before recovering command noise
   int arOrder = 3;
@@ -62,8 +83,12 @@ struct AxisModels {
   std::vector<HammersteinModel> models;  // per axis
   std::vector<std::string> source;       // "axis", "region:<name>", "global"
   std::vector<int> trainTransitions;     // own transitions per axis
-  std::vector<double> medianDurationS;   // per axis (falls back like the models)
+  std::vector<double> medianDurationS;   // per axis (own >= minAxisTransitions, else region/all)
+  std::vector<double> amplitudeScale;    // per axis: median |amplitude| (iod), own when
+                                         // >= minScaleTransitions, else region/all
 };
+
+const char* poolingName(ModelPooling pooling);
 
 // linear = true fits the ARX baseline (N(e) = e) with the same orders and procedure.
 core::Result<AxisModels> fitAxisModels(const MotionData& data, const TrainOptions& options,

@@ -75,9 +75,17 @@ std::vector<double> HammersteinModel::a() const {
   return a;
 }
 
-StepRecord toStepRecord(const Transition& t) {
+HammersteinModel rescaledModel(HammersteinModel model, double s) {
+  for (double& v : model.n.scales) v *= s;
+  return model;
+}
+
+StepRecord toStepRecord(const Transition& t, bool restStart) {
   StepRecord r;
   r.y = t.y;
+  if (restStart)
+    for (int k = 0; k <= t.switchIndex && k < static_cast<int>(r.y.size()); ++k)
+      r.y[k] = t.startValue;
   r.u.assign(t.y.size(), t.startValue);
   for (size_t k = t.switchIndex; k < r.u.size(); ++k) r.u[k] = t.targetValue;
   r.history = t.switchIndex + 1;
@@ -364,9 +372,12 @@ HammersteinModel fitEquationError(const Rows& rows, int p, int q, std::vector<do
 // and rho with c = rho^2 (both non-negative by construction; the c/b scale ambiguity is removed
 // after each step). b >= 0 keeps the actuator from first moving against the command: on noisy
 // onsets the unconstrained fit buys a few percent of error with such a counter-move.
+// perTransition: each record's residuals are scaled by 1/sqrt(its sample count), so the cost is
+// the sum over records of their mean squared error (every transition weighs the same, as in the
+// held-out evaluation) instead of being dominated by the longest windows.
 HammersteinModel refineSimulation(const HammersteinModel& start,
                                   std::span<const StepRecord> records, double maxAmplitude,
-                                  int iterations) {
+                                  int iterations, bool perTransition) {
   const int p1 = start.p() - 1, q = start.q();
   const int M = start.n.isLinear() && start.n.coeffs.size() == 1
                     ? 0
@@ -396,9 +407,11 @@ HammersteinModel refineSimulation(const HammersteinModel& start,
     for (const StepRecord& r : records) {
       sim.resize(r.y.size());
       simulateClosedLoop(m, r.u, r.y, r.history, sim);
+      const size_t count = r.y.size() - std::min<size_t>(r.history, r.y.size());
+      const double w = perTransition && count ? 1.0 / std::sqrt(static_cast<double>(count)) : 1.0;
       for (size_t k = r.history; k < r.y.size(); ++k) {
         const double d = (sim[k] - r.y[k]) / r.amplitude;
-        res(i++) = std::isfinite(d) ? std::clamp(d, -1e3, 1e3) : 1e3;
+        res(i++) = w * (std::isfinite(d) ? std::clamp(d, -1e3, 1e3) : 1e3);
       }
     }
   };
@@ -500,7 +513,9 @@ core::Result<IdentifyResult> identifyHammerstein(std::span<const StepRecord> rec
                         std::to_string(res.stability.closedLoopRadius) + ")");
     res.model = safe;
   }
-  if (o.refine) res.model = refineSimulation(res.model, records, maxAmp, o.refineIterations);
+  if (o.refine)
+    res.model = refineSimulation(res.model, records, maxAmp, o.refineIterations,
+                                 o.weightPerTransition);
   res.stability = checkStability(res.model, maxAmp);
   if (!res.stability.stable)
     return core::fail("hammerstein: no stable model (closed-loop radius " +

@@ -60,6 +60,11 @@ struct HammersteinModel {
   std::vector<double> a() const;  // thesis a_1..a_p, sum = 1
 };
 
+// The model that behaves on trajectories multiplied by s (> 0) as model does on the originals:
+// s N(e / s) = c_0 e + sum c_m e / (1 + |e| / (s s_m)), so only the N scales change. Lets one
+// model identified on amplitude-normalised trajectories serve axes of different amplitude scale.
+HammersteinModel rescaledModel(HammersteinModel model, double s);
+
 // One identification / evaluation sample: a command u and the recorded output y.
 struct StepRecord {
   std::vector<double> u, y;  // same length
@@ -69,8 +74,11 @@ struct StepRecord {
   double amplitude = 1;  // |target - start| (> 0), normalises errors
 };
 
-// u = start before the switch, target from it; history = switchIndex + 1.
-StepRecord toStepRecord(const Transition& t);
+// u = start before the switch, target from it; history = switchIndex + 1. restStart: the
+// history samples are the start value (the system at rest there, as the interpolation baselines
+// and the runtime assume) instead of the recorded samples, whose tracker jitter would otherwise
+// enter the simulation as a spurious initial velocity.
+StepRecord toStepRecord(const Transition& t, bool restStart = false);
 
 // Simulates the closed loop: out[k] = y[k] for k < history, the model beyond. Samples before 0
 // repeat sample 0. noise (optional, same length as u) is n[k] of eq. 5.6.
@@ -104,6 +112,9 @@ struct IdentifyOptions {
   int alsIterations = 50;
   bool refine = true;  // simulation-error Levenberg-Marquardt
   int refineIterations = 40;
+  // Refinement cost: mean squared error per transition, summed (each transition weighs the same,
+  // like the held-out evaluation); false: per sample (long windows weigh more).
+  bool weightPerTransition = true;
 };
 
 struct IdentifyResult {
