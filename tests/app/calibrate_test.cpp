@@ -5,6 +5,8 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <string>
 
 #include "analysis/person_model/person_model.h"
 #include "app/command.h"
@@ -43,6 +45,16 @@ TEST(CalibrateCommandTest, CalibratesAndInspectsARecording) {
   EXPECT_EQ(j["corpus_size"].get<int>(), model->corpus.cols());
   EXPECT_EQ(j["dominant_directions"].get<int>(), model->directions.numDirections());
   EXPECT_EQ(j["projection_error"].size(), model->dimensionality.size());
+  EXPECT_EQ(j["directions"].size(), static_cast<size_t>(model->directions.numDirections()));
+  for (const char* name : {"corpus_disk.png", "disk_faces.png", "aam_modes.png"}) {
+    const cv::Mat picture = cv::imread(report + "/" + name, cv::IMREAD_COLOR);
+    EXPECT_GT(picture.cols, 300) << name;
+    EXPECT_GT(picture.rows, 300) << name;
+  }
+  std::ifstream csv(report + "/corpus_projection.csv");
+  int lines = 0;
+  for (std::string line; std::getline(csv, line);) ++lines;
+  EXPECT_EQ(lines, model->corpus.cols() + 1) << "header + one line per corpus frame";
   EXPECT_EQ(runCli({"inspect", out, "--json"}), 0);
 }
 

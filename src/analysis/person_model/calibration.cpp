@@ -199,7 +199,20 @@ core::Result<PersonModel> calibratePerson(const std::string& videoPath,
   model.corpus.resize(aam.numAppearanceModes(), n);
   for (int i = 0; i < n; ++i) model.corpus.col(i) = aam.project(frames[i].grey, frames[i].landmarks);
 
-  auto dirs = findDominantDirections(model.corpus, options.directions);
+  DominantDirectionOptions directionOptions = options.directions;
+  if (options.neutralFrame >= 0) {
+    int best = 0;
+    for (int i = 1; i < n; ++i)
+      if (std::llabs(model.corpusSeq[i] - options.neutralFrame) <
+          std::llabs(model.corpusSeq[best] - options.neutralFrame))
+        best = i;
+    directionOptions.neutralIndex = best;
+    if (model.corpusSeq[best] != options.neutralFrame)
+      std::fprintf(stderr, "calibrate: frame %lld is not in the corpus; neutral = frame %lld\n",
+                   static_cast<long long>(options.neutralFrame),
+                   static_cast<long long>(model.corpusSeq[best]));
+  }
+  auto dirs = findDominantDirections(model.corpus, directionOptions);
   if (!dirs) return core::fail(videoPath + ": " + dirs.error().message);
   model.directions = std::move(*dirs);
   auto fan = buildSimplexFan(model.directions, 2);

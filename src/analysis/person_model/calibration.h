@@ -43,6 +43,10 @@ struct CalibrationOptions {
   int maxManifoldDimension = 8;  // dimensionality study 1..this
   int reducedDatabaseSize = 35;
   float controlMapLambda = 0.f;  // TPS smoothing (0: interpolating)
+  // The neutral expression: source-video frame index (the corpus frame closest to it is used),
+  // or -1 for the automatic choice. For recordings without a resting face, where the
+  // automatic neutral lands on an expression (labels are measured from the neutral).
+  int64_t neutralFrame = -1;
   AamOptions aam;
   DominantDirectionOptions directions;
   bool progress = true;          // "\rcalibrate: n/N frames (ETA s)" to stderr when a tty
