@@ -56,4 +56,40 @@ void BM_RenderComposedView720p(benchmark::State& state) {
 }
 BENCHMARK(BM_RenderComposedView720p)->Unit(benchmark::kMillisecond)->UseRealTime();
 
+
+// The avatar panel alone, by MSAA sample count and panel width (height = 9/8 width; 640 is the
+// 1280x720 view's right half): what the panel costs and how it scales with the pixel count.
+void BM_RenderAvatarPanel(benchmark::State& state) {
+  auto context = render::GlContext::createHidden();
+  if (!context) {
+    state.SkipWithError(context.error().message.c_str());
+    return;
+  }
+  const avatar::AvatarModel model = avatar::toAvatarModel(avatar::buildDefaultHead());
+  render::RenderOptions options;
+  options.msaaSamples = static_cast<int>(state.range(0));
+  const int width = static_cast<int>(state.range(1));
+  auto renderer = render::AvatarRenderer::create(model, {width, width * 9 / 8}, options);
+  if (!renderer) {
+    state.SkipWithError(renderer.error().message.c_str());
+    return;
+  }
+  std::vector<float> weights(model.channels.size(), 0.0f);
+  cv::Mat image;
+  int frame = 0;
+  for (auto _ : state) {
+    const float t = frame++ * 0.05f;
+    weights[*model.findChannel("jawOpen")] = 0.5f + 0.5f * std::sin(t);
+    weights[*model.findChannel("mouthSmileLeft")] = 0.5f + 0.5f * std::cos(t);
+    (*renderer)->render(weights, {0.3f * std::sin(t), 0.1f * std::cos(t), 0}, image);
+    benchmark::DoNotOptimize(image.data);
+  }
+}
+BENCHMARK(BM_RenderAvatarPanel)
+    ->Args({4, 640})
+    ->Args({1, 640})
+    ->Args({4, 320})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
 }  // namespace

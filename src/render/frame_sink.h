@@ -8,11 +8,21 @@
 
 #include <memory>
 #include <opencv2/core/mat.hpp>
+#include <opencv2/core/types.hpp>
 #include <string>
+#include <vector>
 
 #include "core/error.h"
 
 namespace mimic::render {
+
+// User input from a window, in the coordinates of the images shown (not of the window).
+struct InputEvent {
+  enum class Kind { kChar, kMousePress, kMouseRelease, kMouseMove };
+  Kind kind = Kind::kChar;
+  char32_t character = 0;  // kChar: the character typed ('?', 'a', ' ')
+  cv::Point2f pos;         // mouse events: image pixels (may lie outside the image)
+};
 
 class FrameSink {
  public:
@@ -21,6 +31,8 @@ class FrameSink {
   virtual core::Result<void> show(const cv::Mat& bgr) = 0;
   // Processes window events; true once the user asked to close (always false for files).
   virtual bool closeRequested() { return false; }
+  // Moves the input received since the last call to the end of `out` (nothing for files).
+  virtual void takeEvents(std::vector<InputEvent>& out) { (void)out; }
   // Completes the output (renames the video into place).
   virtual core::Result<void> finish() = 0;
 };
@@ -30,7 +42,8 @@ core::Result<std::unique_ptr<FrameSink>> openVideoFileSink(const std::string& pa
                                                            const std::string& fourcc, double fps,
                                                            cv::Size size);
 
-// Opens a GLFW window (OpenGL 3.3 core) that displays the images scaled to fit.
+// Opens a GLFW window (OpenGL 3.3 core) that displays the images scaled to fit (letterboxed).
+// Escape closes it; typed characters and left-button mouse events become InputEvents.
 // Fails with a clear message when there is no display.
 core::Result<std::unique_ptr<FrameSink>> openWindowSink(const std::string& title, cv::Size size);
 

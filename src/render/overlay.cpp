@@ -26,7 +26,7 @@ constexpr Contour kContours[] = {
 }  // namespace
 
 void drawLandmarkOverlay(const cv::Mat& frame, const analysis::FaceObservation& face,
-                         const HudInfo& hud, cv::Mat& canvas) {
+                         const HudInfo& hud, cv::Mat& canvas, bool drawStatus) {
   frame.copyTo(canvas);
   const double scale = std::max(1.0, canvas.cols / 640.0);
   const int thickness = std::max(1, static_cast<int>(scale));
@@ -45,6 +45,7 @@ void drawLandmarkOverlay(const cv::Mat& frame, const analysis::FaceObservation& 
     for (const cv::Point2f& p : face.landmarksPx)
       cv::circle(canvas, p, thickness + 1, dot, cv::FILLED, cv::LINE_AA);
   }
+  if (!drawStatus) return;
   char text[160];
   std::snprintf(text, sizeof text, "%s  %.1f fps%s", ok ? "tracking" : "face lost", hud.fps,
                 hud.latencyMs >= 0 ? "" : "");

@@ -18,8 +18,8 @@ struct HudInfo {
 };
 
 // Copies `frame` into `canvas` and draws the 68 landmarks joined along the iBUG contours
-// (jaw, brows, nose, eyes, lips), the tracker status and the HUD line.
+// (jaw, brows, nose, eyes, lips), and (drawStatus) the tracker status and the HUD line.
 void drawLandmarkOverlay(const cv::Mat& frame, const analysis::FaceObservation& face,
-                         const HudInfo& hud, cv::Mat& canvas);
+                         const HudInfo& hud, cv::Mat& canvas, bool drawStatus = true);
 
 }  // namespace mimic::render

@@ -1,12 +1,12 @@
-// A GLFW window that shows BGR images as a texture on a full-window quad (OpenGL 3.3 core).
+// A GLFW window that shows BGR images as a texture on a letterboxed quad (OpenGL 3.3 core).
 #define GL_GLEXT_PROTOTYPES 1
 #include <GL/glcorearb.h>
 #include <GLFW/glfw3.h>
 
 #include <algorithm>
-#include <spdlog/spdlog.h>
 
 #include "render/frame_sink.h"
+#include "render/gl/gl_library.h"
 
 namespace mimic::render {
 namespace {
@@ -28,39 +28,39 @@ out vec4 colour;
 uniform sampler2D image;
 void main() { colour = vec4(texture(image, uv).bgr, 1.0); })";
 
-std::string lastGlfwError() {
-  const char* description = nullptr;
-  glfwGetError(&description);
-  return description ? description : "unknown GLFW error";
-}
-
-GLuint compile(GLenum type, const char* source) {
-  GLuint shader = glCreateShader(type);
-  glShaderSource(shader, 1, &source, nullptr);
-  glCompileShader(shader);
-  GLint ok = 0;
-  glGetShaderiv(shader, GL_COMPILE_STATUS, &ok);
-  if (!ok) {
-    char log[1024];
-    glGetShaderInfoLog(shader, sizeof log, nullptr, log);
-    spdlog::error("window shader: {}", log);
-  }
-  return shader;
+// Fraction of the window (x, y) the letterboxed image covers.
+cv::Point2f letterboxScale(cv::Size image, int width, int height) {
+  const float imageAspect = static_cast<float>(image.width) / image.height;
+  const float windowAspect = height > 0 ? static_cast<float>(width) / height : 1.0f;
+  return {std::min(1.0f, imageAspect / windowAspect), std::min(1.0f, windowAspect / imageAspect)};
 }
 
 class WindowSink final : public FrameSink {
  public:
-  WindowSink(GLFWwindow* window, cv::Size size) : window_(window), size_(size) {
+  WindowSink(GLFWwindow* window, cv::Size size, unsigned program)
+      : window_(window), size_(size), program_(program) {
+    glfwSetWindowUserPointer(window_, this);
+    glfwSetKeyCallback(window_, [](GLFWwindow* w, int key, int, int action, int) {
+      if (action == GLFW_PRESS && key == GLFW_KEY_ESCAPE) glfwSetWindowShouldClose(w, GLFW_TRUE);
+    });
+    glfwSetCharCallback(window_, [](GLFWwindow* w, unsigned codepoint) {
+      self(w)->events_.push_back({InputEvent::Kind::kChar, codepoint, {}});
+    });
+    glfwSetMouseButtonCallback(window_, [](GLFWwindow* w, int button, int action, int) {
+      if (button != GLFW_MOUSE_BUTTON_LEFT) return;
+      double x = 0, y = 0;
+      glfwGetCursorPos(w, &x, &y);
+      WindowSink* s = self(w);
+      s->events_.push_back({action == GLFW_PRESS ? InputEvent::Kind::kMousePress
+                                                 : InputEvent::Kind::kMouseRelease,
+                            0, s->toImage(x, y)});
+    });
+    glfwSetCursorPosCallback(window_, [](GLFWwindow* w, double x, double y) {
+      WindowSink* s = self(w);
+      s->events_.push_back({InputEvent::Kind::kMouseMove, 0, s->toImage(x, y)});
+    });
     glfwMakeContextCurrent(window_);
-    glfwSwapInterval(1);
-    program_ = glCreateProgram();
-    GLuint vs = compile(GL_VERTEX_SHADER, kVertexShader);
-    GLuint fs = compile(GL_FRAGMENT_SHADER, kFragmentShader);
-    glAttachShader(program_, vs);
-    glAttachShader(program_, fs);
-    glLinkProgram(program_);
-    glDeleteShader(vs);
-    glDeleteShader(fs);
+    glfwSwapInterval(0);  // the pipeline paces itself; vsync would throttle replays
     glGenVertexArrays(1, &vao_);
     glGenTextures(1, &texture_);
     glBindTexture(GL_TEXTURE_2D, texture_);
@@ -78,7 +78,7 @@ class WindowSink final : public FrameSink {
     glDeleteVertexArrays(1, &vao_);
     glDeleteProgram(program_);
     glfwDestroyWindow(window_);
-    glfwTerminate();
+    releaseGlfw();
   }
 
   core::Result<void> show(const cv::Mat& bgr) override {
@@ -96,13 +96,9 @@ class WindowSink final : public FrameSink {
     glTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, size_.width, size_.height, GL_RGB, GL_UNSIGNED_BYTE,
                     bgr.data);
     glPixelStorei(GL_UNPACK_ROW_LENGTH, 0);
-    // Letterbox: keep the image's aspect ratio inside the framebuffer.
-    const float imageAspect = static_cast<float>(size_.width) / size_.height;
-    const float windowAspect = fbHeight > 0 ? static_cast<float>(fbWidth) / fbHeight : 1.0f;
-    const float sx = std::min(1.0f, imageAspect / windowAspect);
-    const float sy = std::min(1.0f, windowAspect / imageAspect);
+    const cv::Point2f scale = letterboxScale(size_, fbWidth, fbHeight);
     glUseProgram(program_);
-    glUniform2f(glGetUniformLocation(program_, "scale"), sx, sy);
+    glUniform2f(glGetUniformLocation(program_, "scale"), scale.x, scale.y);
     glUniform1i(glGetUniformLocation(program_, "image"), 0);
     glBindVertexArray(vao_);
     glDrawArrays(GL_TRIANGLES, 0, 6);
@@ -116,25 +112,41 @@ class WindowSink final : public FrameSink {
     return glfwWindowShouldClose(window_) != 0;
   }
 
+  void takeEvents(std::vector<InputEvent>& out) override {
+    out.insert(out.end(), events_.begin(), events_.end());
+    events_.clear();
+  }
+
   core::Result<void> finish() override { return {}; }
 
  private:
+  static WindowSink* self(GLFWwindow* w) {
+    return static_cast<WindowSink*>(glfwGetWindowUserPointer(w));
+  }
+
+  // Cursor position (window coordinates) -> image pixels, undoing the letterbox.
+  cv::Point2f toImage(double x, double y) const {
+    int width = 0, height = 0;
+    glfwGetWindowSize(window_, &width, &height);
+    const cv::Point2f scale = letterboxScale(size_, width, height);
+    const double shownW = scale.x * width, shownH = scale.y * height;
+    if (shownW <= 0 || shownH <= 0) return {-1, -1};
+    return {static_cast<float>((x - (width - shownW) / 2) / shownW * size_.width),
+            static_cast<float>((y - (height - shownH) / 2) / shownH * size_.height)};
+  }
+
   GLFWwindow* window_;
   cv::Size size_;
   GLuint program_ = 0, vao_ = 0, texture_ = 0;
+  std::vector<InputEvent> events_;
 };
-
-void keyCallback(GLFWwindow* window, int key, int, int action, int) {
-  if (action == GLFW_PRESS && (key == GLFW_KEY_ESCAPE || key == GLFW_KEY_Q))
-    glfwSetWindowShouldClose(window, GLFW_TRUE);
-}
 
 }  // namespace
 
 core::Result<std::unique_ptr<FrameSink>> openWindowSink(const std::string& title, cv::Size size) {
-  if (!glfwInit())
-    return core::fail("cannot open a window: " + lastGlfwError() +
-                      " (no display? use --headless --out file.mp4)");
+  if (auto glfw = acquireGlfw("cannot open a window"); !glfw)
+    return core::fail(glfw.error().message + " (use --headless --out file.mp4)");
+  glfwDefaultWindowHints();
   glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
   glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 3);
   glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
@@ -142,11 +154,17 @@ core::Result<std::unique_ptr<FrameSink>> openWindowSink(const std::string& title
   GLFWwindow* window = glfwCreateWindow(size.width, size.height, title.c_str(), nullptr, nullptr);
   if (!window) {
     std::string reason = lastGlfwError();
-    glfwTerminate();
+    releaseGlfw();
     return core::fail("cannot open a window: " + reason);
   }
-  glfwSetKeyCallback(window, keyCallback);
-  return std::unique_ptr<FrameSink>(new WindowSink(window, size));
+  glfwMakeContextCurrent(window);
+  auto program = linkProgram(kVertexShader, kFragmentShader, "window shader");
+  if (!program) {
+    glfwDestroyWindow(window);
+    releaseGlfw();
+    return std::unexpected(program.error());
+  }
+  return std::unique_ptr<FrameSink>(new WindowSink(window, size, *program));
 }
 
 }  // namespace mimic::render

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "render/gl/avatar_shaders.h"
+#include "render/gl/gl_library.h"
 
 namespace mimic::render {
 
@@ -108,10 +109,10 @@ core::Result<std::unique_ptr<AvatarRenderer>> AvatarRenderer::create(
     const avatar::AvatarModel& model, cv::Size size, const RenderOptions& options) {
   auto impl = std::make_unique<Impl>();
   impl->options = options;
-  auto program = linkProgram(kAvatarVertexShader, kAvatarFragmentShader);
+  auto program = linkProgram(kAvatarVertexShader, kAvatarFragmentShader, "avatar shader");
   if (!program) return std::unexpected(program.error());
   impl->program = *program;
-  auto background = linkProgram(kBackgroundVertexShader, kBackgroundFragmentShader);
+  auto background = linkProgram(kBackgroundVertexShader, kBackgroundFragmentShader, "avatar background shader");
   if (!background) return std::unexpected(background.error());
   impl->backgroundProgram = *background;
   glGenVertexArrays(1, &impl->emptyVao);

@@ -1,10 +1,5 @@
 #include "render/gl/avatar_shaders.h"
 
-#define GL_GLEXT_PROTOTYPES 1
-#include <GL/glcorearb.h>
-
-#include <string>
-
 namespace mimic::render {
 
 const char* const kAvatarVertexShader = R"(#version 330 core
@@ -115,47 +110,5 @@ void main() {
   float vignette = 1.0 - 0.25 * dot(vPos * 0.7, vPos * 0.7);
   fragColor = vec4(mix(bottom, top, vPos.y * 0.5 + 0.5) * vignette, 1.0);
 })";
-
-namespace {
-core::Result<GLuint> compile(GLenum type, const char* source) {
-  GLuint shader = glCreateShader(type);
-  glShaderSource(shader, 1, &source, nullptr);
-  glCompileShader(shader);
-  GLint ok = 0;
-  glGetShaderiv(shader, GL_COMPILE_STATUS, &ok);
-  if (!ok) {
-    char log[2048];
-    glGetShaderInfoLog(shader, sizeof log, nullptr, log);
-    glDeleteShader(shader);
-    return core::fail(std::string("avatar shader does not compile: ") + log);
-  }
-  return shader;
-}
-}  // namespace
-
-core::Result<unsigned> linkProgram(const char* vertexSource, const char* fragmentSource) {
-  auto vs = compile(GL_VERTEX_SHADER, vertexSource);
-  if (!vs) return std::unexpected(vs.error());
-  auto fs = compile(GL_FRAGMENT_SHADER, fragmentSource);
-  if (!fs) {
-    glDeleteShader(*vs);
-    return std::unexpected(fs.error());
-  }
-  GLuint program = glCreateProgram();
-  glAttachShader(program, *vs);
-  glAttachShader(program, *fs);
-  glLinkProgram(program);
-  glDeleteShader(*vs);
-  glDeleteShader(*fs);
-  GLint ok = 0;
-  glGetProgramiv(program, GL_LINK_STATUS, &ok);
-  if (!ok) {
-    char log[2048];
-    glGetProgramInfoLog(program, sizeof log, nullptr, log);
-    glDeleteProgram(program);
-    return core::fail(std::string("avatar shader program does not link: ") + log);
-  }
-  return program;
-}
 
 }  // namespace mimic::render

@@ -1,8 +1,5 @@
-// GLSL 3.30 sources of the avatar renderer and a helper that compiles and links them.
-// Requirements: a current OpenGL 3.3 core context.
+// GLSL 3.30 sources of the avatar renderer (compiled with gl_library.h's linkProgram).
 #pragma once
-
-#include "core/error.h"
 
 namespace mimic::render {
 
@@ -10,8 +7,5 @@ extern const char* const kAvatarVertexShader;
 extern const char* const kAvatarFragmentShader;
 extern const char* const kBackgroundVertexShader;
 extern const char* const kBackgroundFragmentShader;
-
-// The program name, or an error carrying the compiler/linker log.
-core::Result<unsigned> linkProgram(const char* vertexSource, const char* fragmentSource);
 
 }  // namespace mimic::render

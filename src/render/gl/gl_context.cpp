@@ -4,27 +4,13 @@
 #include <GL/glcorearb.h>
 #include <GLFW/glfw3.h>
 
-#include <cstdlib>
+#include "render/gl/gl_library.h"
 
 namespace mimic::render {
-namespace {
-
-int gLiveContexts = 0;
-
-std::string lastGlfwError() {
-  const char* description = nullptr;
-  glfwGetError(&description);
-  return description ? description : "unknown GLFW error";
-}
-
-}  // namespace
 
 core::Result<std::unique_ptr<GlContext>> GlContext::createHidden() {
-  if (gLiveContexts == 0 && !glfwInit()) {
-    const char* display = std::getenv("DISPLAY");
-    return core::fail("cannot create an OpenGL context: " + lastGlfwError() +
-                      (display ? "" : " (DISPLAY is not set; run under xvfb-run)"));
-  }
+  if (auto glfw = acquireGlfw("cannot create an OpenGL context"); !glfw)
+    return std::unexpected(glfw.error());
   glfwDefaultWindowHints();
   glfwWindowHint(GLFW_VISIBLE, GLFW_FALSE);
   glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
@@ -34,17 +20,16 @@ core::Result<std::unique_ptr<GlContext>> GlContext::createHidden() {
   GLFWwindow* window = glfwCreateWindow(16, 16, "mimic offscreen", nullptr, nullptr);
   if (!window) {
     std::string reason = lastGlfwError();
-    if (gLiveContexts == 0) glfwTerminate();
+    releaseGlfw();
     return core::fail("cannot create an OpenGL 3.3 core context: " + reason);
   }
-  ++gLiveContexts;
   glfwMakeContextCurrent(window);
   return std::unique_ptr<GlContext>(new GlContext(window));
 }
 
 GlContext::~GlContext() {
   glfwDestroyWindow(window_);
-  if (--gLiveContexts == 0) glfwTerminate();
+  releaseGlfw();
 }
 
 void GlContext::makeCurrent() { glfwMakeContextCurrent(window_); }

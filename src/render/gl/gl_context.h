@@ -2,8 +2,8 @@
 // framebuffer is never shown (all drawing goes to framebuffer objects).
 //
 // Thread safety: a context is current on one thread at a time; create, use and destroy it on
-// the same thread (GLFW requires the main thread for window creation). GLFW is initialised by
-// the first context and terminated with the last one.
+// the same thread (GLFW requires the main thread for window creation). GLFW itself is shared with
+// windows through gl_library.h.
 #pragma once
 
 #include <memory>

@@ -1,0 +1,28 @@
+// What every OpenGL user of the program shares: GLFW's process-wide initialisation and the
+// shader compile/link helper.
+//
+// GLFW is initialised by the first acquireGlfw() and terminated by the matching last
+// releaseGlfw(), so a window and offscreen contexts can coexist and be destroyed in any order.
+// Thread safety: GLFW requires the main thread for all of these; no locking is done.
+#pragma once
+
+#include <string>
+
+#include "core/error.h"
+
+namespace mimic::render {
+
+// Initialises GLFW if no one holds it yet. The error names the reason and, when no display is
+// set, what to do about it. `what` starts the message ("cannot open a window").
+core::Result<void> acquireGlfw(const std::string& what);
+void releaseGlfw();
+
+// The last GLFW error text, or "unknown GLFW error".
+std::string lastGlfwError();
+
+// Compiles and links a GLSL program; needs a current context. The error carries the
+// compiler or linker log and starts with `what` ("avatar shader").
+core::Result<unsigned> linkProgram(const char* vertexSource, const char* fragmentSource,
+                                   const std::string& what);
+
+}  // namespace mimic::render
