@@ -1,9 +1,11 @@
-// replay, live and the modes that do not exist yet (read, record).
+// replay, live, read and the mode that does not exist yet (record).
 #include <cstdio>
 #include <filesystem>
 #include <spdlog/spdlog.h>
 
 #include "analysis/face_tracker.h"
+#include "analysis/person_model/expression_reader.h"
+#include "analysis/person_model/person_model.h"
 #include "app/command.h"
 #include "app/pipeline.h"
 #include "capture/v4l2_source.h"
@@ -18,15 +20,31 @@ struct RunOptions {
   std::string trace;
   std::string pace;  // "", "realtime", "fast"
   int64_t maxFrames = -1;
+  std::string person, avatar, dynamics;
+  std::vector<int> viewSize{1280, 720};
+  uint64_t seed = 1;
 };
 
-void addRunOptions(CLI::App* cmd, RunOptions& o) {
+void addRunOptions(CLI::App* cmd, RunOptions& o, bool personRequired = false) {
   cmd->add_flag("--headless", o.headless, "No window: write outputs only");
-  cmd->add_option("--out", o.out, "Write the overlay video to this file (.mp4, .avi, .mkv)");
+  cmd->add_option("--out", o.out, "Write the composed view to this video file (.mp4, .avi, .mkv)");
   cmd->add_option("--trace", o.trace,
                   "Write one JSON object per processed frame to this file (JSON Lines)");
   cmd->add_option("--max-frames", o.maxFrames, "Stop after this many frames")
       ->check(CLI::PositiveNumber);
+  auto* person = cmd->add_option("--person", o.person,
+                                 "Person model from `mimic calibrate`: read expressions on its "
+                                 "manifold (disk widget, trace \"manifold\", drag to control)");
+  if (personRequired) person->required();
+  cmd->add_option("--avatar", o.avatar, "glTF/GLB avatar (default: the generated head)");
+  cmd->add_option("--dynamics", o.dynamics,
+                  "Motion-model parameters from `mimic train-dynamics` (default: shipped)");
+  cmd->add_option("--view-size", o.viewSize, "Composed view size, e.g. --view-size 1280 720")
+      ->expected(2)
+      ->check(CLI::Range(64, 8192))
+      ->capture_default_str();
+  cmd->add_option("--seed", o.seed, "Seed of the motion noise (same seed, same motion)")
+      ->capture_default_str();
 }
 
 void printSummary(const char* mode, const PipelineSummary& s, const RunOptions& o) {
@@ -35,16 +53,34 @@ void printSummary(const char* mode, const PipelineSummary& s, const RunOptions& 
                static_cast<long long>(s.framesTracked), static_cast<long long>(s.framesDropped),
                s.seconds, s.seconds > 0 ? s.framesProcessed / s.seconds : 0.0,
                s.interrupted ? " (stopped by user)" : "");
-  if (!o.out.empty()) std::fprintf(stderr, "%s: wrote overlay video %s\n", mode, o.out.c_str());
+  if (!o.person.empty())
+    std::fprintf(stderr, "%s: %lld frames read on the manifold\n", mode,
+                 static_cast<long long>(s.framesRead));
+  if (!o.out.empty()) std::fprintf(stderr, "%s: wrote video %s\n", mode, o.out.c_str());
   if (!o.trace.empty()) std::fprintf(stderr, "%s: wrote trace %s\n", mode, o.trace.c_str());
 }
 
-// Shared tail of replay and live: tracker, pipeline, summary, exit code.
+// Shared tail of replay, live and read: tracker, person model, pipeline, summary, exit code.
 void run(const char* mode, capture::FrameSource& source, const core::Config& config,
-         const RunOptions& o, bool live, CommandContext& context) {
+         const RunOptions& o, bool live, CommandContext& context, bool readLayout = false) {
+  std::optional<analysis::ExpressionReader> reader;
+  if (!o.person.empty()) {
+    auto model = analysis::loadPersonModel(o.person);
+    if (!model) return context.fail(model.error().message);
+    auto created = analysis::ExpressionReader::create(
+        std::make_shared<const analysis::PersonModel>(std::move(*model)));
+    if (!created) return context.fail(o.person + ": " + created.error().message);
+    reader.emplace(std::move(*created));
+  }
   auto tracker = analysis::FaceTracker::create(config.tracker);
   if (!tracker) return context.fail(tracker.error().message);
   PipelineOptions options;
+  options.reader = reader ? &*reader : nullptr;
+  options.readLayout = readLayout;
+  options.viewSize = {o.viewSize.at(0), o.viewSize.at(1)};
+  options.avatarPath = o.avatar;
+  options.dynamicsPath = o.dynamics;
+  options.seed = o.seed;
   options.live = live;
   options.headless = o.headless;
   options.outPath = o.out;
@@ -56,6 +92,53 @@ void run(const char* mode, capture::FrameSource& source, const core::Config& con
   if (!summary) return context.fail(summary.error().message);
   printSummary(mode, *summary, o);
   if (summary->sourceError) context.fail(summary->sourceError->message);
+}
+
+// replay and read of a file: pacing, display check, source, run.
+void replayFile(const char* mode, const std::string& video, const RunOptions& o,
+                CommandContext& context, bool readLayout) {
+  const core::Config* config = context.config();
+  if (!config) return;
+  if (!o.headless && std::getenv("DISPLAY") == nullptr && std::getenv("WAYLAND_DISPLAY") == nullptr)
+    return context.fail("no display to open a window on: use --headless --out file.mp4");
+  std::string pace = o.pace.empty() ? config->pipeline.pacing : o.pace;
+  if (pace == "auto") pace = o.headless ? "fast" : "realtime";
+  auto source = capture::VideoFileSource::open(
+      video, pace == "fast" ? capture::Pacing::kFast : capture::Pacing::kRealtime);
+  if (!source) return context.fail(source.error().message);
+  run(mode, **source, *config, o, /*live=*/false, context, readLayout);
+}
+
+// live and read --live: camera options over the config, source, run.
+struct CameraArgs {
+  std::string device, format;
+  std::vector<int> size;
+  int fps = 0;
+};
+
+void addCameraOptions(CLI::App* cmd, CameraArgs& a) {
+  cmd->add_option("--device", a.device, "Camera device (default: config camera.device)");
+  cmd->add_option("--format", a.format, "Pixel format: auto, mjpeg or yuyv")
+      ->check(CLI::IsMember({"auto", "mjpeg", "yuyv"}));
+  cmd->add_option("--size", a.size, "Requested resolution, e.g. --size 640 480")->expected(2);
+  cmd->add_option("--fps", a.fps, "Requested frame rate")->check(CLI::Range(1, 240));
+}
+
+void runCamera(const char* mode, const CameraArgs& a, const RunOptions& o,
+               CommandContext& context, bool readLayout) {
+  const core::Config* loaded = context.config();
+  if (!loaded) return;
+  core::Config config = *loaded;
+  if (!a.device.empty()) config.camera.device = a.device;
+  if (!a.format.empty()) config.camera.format = a.format;
+  if (a.size.size() == 2) {
+    config.camera.width = a.size[0];
+    config.camera.height = a.size[1];
+  }
+  if (a.fps > 0) config.camera.fps = a.fps;
+  auto source = capture::V4l2Source::open(config.camera);
+  if (!source) return context.fail(source.error().message);
+  run(mode, **source, config, o, /*live=*/true, context, readLayout);
 }
 
 void notImplemented(CLI::App& app, CommandContext& context, const char* name,
@@ -83,50 +166,36 @@ void registerReplayCommands(CLI::App& app, CommandContext& context) {
                     "realtime (recorded frame rate) or fast (as fast as possible); default: "
                     "config pipeline.pacing, auto = realtime in a window, fast headless")
         ->check(CLI::IsMember({"realtime", "fast"}));
-    cmd->callback([&context, video, o] {
-      const core::Config* config = context.config();
-      if (!config) return;
-      if (!o->headless && o->out.empty() && o->trace.empty() && std::getenv("DISPLAY") == nullptr &&
-          std::getenv("WAYLAND_DISPLAY") == nullptr)
-        return context.fail("no display to open a window on: use --headless --out file.mp4");
-      std::string pace = o->pace.empty() ? config->pipeline.pacing : o->pace;
-      if (pace == "auto") pace = o->headless ? "fast" : "realtime";
-      auto source = capture::VideoFileSource::open(
-          *video, pace == "fast" ? capture::Pacing::kFast : capture::Pacing::kRealtime);
-      if (!source) return context.fail(source.error().message);
-      run("replay", **source, *config, *o, /*live=*/false, context);
-    });
+    cmd->callback([&context, video, o] { replayFile("replay", *video, *o, context, false); });
   }
   {
     auto o = std::make_shared<RunOptions>();
-    auto device = std::make_shared<std::string>();
-    auto format = std::make_shared<std::string>();
-    auto size = std::make_shared<std::vector<int>>();
-    auto fps = std::make_shared<int>(0);
+    auto camera = std::make_shared<CameraArgs>();
     CLI::App* cmd = app.add_subcommand("live", "Track a V4L2 webcam in real time");
-    cmd->add_option("--device", *device, "Camera device (default: config camera.device)");
-    cmd->add_option("--format", *format, "Pixel format: auto, mjpeg or yuyv")
-        ->check(CLI::IsMember({"auto", "mjpeg", "yuyv"}));
-    cmd->add_option("--size", *size, "Requested resolution, e.g. --size 640 480")->expected(2);
-    cmd->add_option("--fps", *fps, "Requested frame rate")->check(CLI::Range(1, 240));
+    addCameraOptions(cmd, *camera);
     addRunOptions(cmd, *o);
-    cmd->callback([&context, o, device, format, size, fps] {
-      const core::Config* loaded = context.config();
-      if (!loaded) return;
-      core::Config config = *loaded;
-      if (!device->empty()) config.camera.device = *device;
-      if (!format->empty()) config.camera.format = *format;
-      if (size->size() == 2) {
-        config.camera.width = (*size)[0];
-        config.camera.height = (*size)[1];
-      }
-      if (*fps > 0) config.camera.fps = *fps;
-      auto source = capture::V4l2Source::open(config.camera);
-      if (!source) return context.fail(source.error().message);
-      run("live", **source, config, *o, /*live=*/true, context);
+    cmd->callback([&context, o, camera] { runCamera("live", *camera, *o, context, false); });
+  }
+  {
+    auto video = std::make_shared<std::string>();
+    auto o = std::make_shared<RunOptions>();
+    auto camera = std::make_shared<CameraArgs>();
+    auto live = std::make_shared<bool>(false);
+    CLI::App* cmd = app.add_subcommand(
+        "read", "Expression reading: the face's point on the person's manifold (thesis 6.2)");
+    cmd->add_option("video", *video, "Video file, image-sequence pattern or folder (or --live)");
+    cmd->add_flag("--live", *live, "Read the webcam instead of a file");
+    addCameraOptions(cmd, *camera);
+    addRunOptions(cmd, *o, /*personRequired=*/true);
+    cmd->add_option("--pace", o->pace, "realtime or fast (files; default as for replay)")
+        ->check(CLI::IsMember({"realtime", "fast"}));
+    cmd->callback([&context, video, o, camera, live] {
+      if (*live == !video->empty())
+        return context.fail("read: give either a video or --live", 2);
+      if (*live) runCamera("read", *camera, *o, context, true);
+      else replayFile("read", *video, *o, context, true);
     });
   }
-  notImplemented(app, context, "read", "Expression-reading overlay", "issue #3");
   notImplemented(app, context, "record", "Record a live session to recordings/", "a later issue");
 }
 

@@ -11,8 +11,7 @@
 #include "core/channel.h"
 #include "core/clock.h"
 #include "core/stage_timings.h"
-#include "render/frame_sink.h"
-#include "render/overlay.h"
+#include "app/presenter.h"
 
 namespace mimic::app {
 namespace {
@@ -29,6 +28,7 @@ struct CapturedFrame {
 struct AnalysedFrame {
   capture::FramePtr frame;
   analysis::FaceObservation face;
+  analysis::ExpressionReading reading;
   core::StageTimings timings;
 };
 
@@ -105,34 +105,63 @@ core::Result<PipelineSummary> runPipeline(capture::FrameSource& source,
     captured->close();
   });
 
+  std::atomic<bool> trackerEnabled{true};  // the 't' shortcut
   std::thread analysisThread([&] {
     while (auto item = captured->pop()) {
       const int64_t t0 = core::monotonicNowUs();
       AnalysedFrame out;
-      out.face = tracker.track(item->frame->bgr, item->frame->seq, item->frame->timestampUs);
+      if (trackerEnabled.load(std::memory_order_relaxed)) {
+        out.face = tracker.track(item->frame->bgr, item->frame->seq, item->frame->timestampUs);
+      } else {
+        out.face.seq = item->frame->seq;
+        out.face.timestampUs = item->frame->timestampUs;
+      }
       out.timings = item->timings;
       out.timings.set("track", core::monotonicNowUs() - t0);
+      if (options.reader && out.face.status == analysis::TrackStatus::kOk) {
+        const int64_t t1 = core::monotonicNowUs();
+        out.reading = options.reader->read(item->frame->bgr, out.face.landmarksPx);
+        out.timings.set("read", core::monotonicNowUs() - t1);
+      }
       out.frame = std::move(item->frame);
       if (!analysed->push(std::move(out))) break;
     }
     analysed->close();
   });
 
-  // Main thread: sinks (GLFW needs the main thread) and the trace.
+  // Main thread: the presenter (GLFW needs the main thread) and the trace.
   auto stopUpstream = [&] {
     source.interrupt();
     captured->close();
     analysed->close();
   };
+  PresenterOptions view;
+  view.layout = options.readLayout ? render::ViewLayout::kRead : render::ViewLayout::kImitate;
+  view.viewSize = options.viewSize;
+  view.window = !options.headless;
+  view.title = options.title;
+  view.outPath = options.outPath;
+  view.codec = config.output.codec;
+  view.fps = source.nominalFps();
+  view.avatarPath = options.avatarPath;
+  view.dynamicsPath = options.dynamicsPath;
+  view.seed = options.seed;
+  view.source = source.describe();
   core::Result<void> outcome;
-  std::unique_ptr<render::FrameSink> video, window;
-  render::HudInfo hud;
-  hud.source = source.describe();
+  std::unique_ptr<Presenter> presenter;
+  if (!options.headless || !options.outPath.empty()) {
+    auto created = Presenter::create(view, options.reader);
+    if (!created) {
+      outcome = std::unexpected(created.error());
+      stopUpstream();
+    } else {
+      presenter = std::move(*created);
+    }
+  }
   RateMeter rate;
-  cv::Mat canvas;
   AnalysedFrame item;
-  for (;;) {
-    if (gInterrupt.load() || (window && window->closeRequested())) {
+  while (outcome) {
+    if (gInterrupt.load() || (presenter && presenter->closeRequested())) {
       summary.interrupted = true;
       stopUpstream();
       break;
@@ -142,31 +171,32 @@ core::Result<PipelineSummary> runPipeline(capture::FrameSource& source,
     if (status == core::PopStatus::kClosed) break;
 
     const int64_t t0 = core::monotonicNowUs();
-    hud.fps = rate.tick(t0);
+    const double fps = rate.tick(t0);
     // Latency only means something when timestamps are on the monotonic clock (live).
-    hud.latencyMs = options.live ? (t0 - item.frame->timestampUs) / 1000.0 : -1;
-    render::drawLandmarkOverlay(item.frame->bgr, item.face, hud, canvas);
-    if (!video && !options.outPath.empty()) {
-      auto opened = render::openVideoFileSink(options.outPath, config.output.codec,
-                                              source.nominalFps(), canvas.size());
-      if (!opened) { outcome = std::unexpected(opened.error()); stopUpstream(); break; }
-      video = std::move(*opened);
-    }
-    if (!window && !options.headless) {
-      auto opened = render::openWindowSink(options.title, canvas.size());
-      if (!opened) { outcome = std::unexpected(opened.error()); stopUpstream(); break; }
-      window = std::move(*opened);
-    }
-    if (video) {
-      if (auto shown = video->show(canvas); !shown) { outcome = shown; stopUpstream(); break; }
-    }
-    if (window) {
-      if (auto shown = window->show(canvas); !shown) { outcome = shown; stopUpstream(); break; }
+    const double latencyMs = options.live ? (t0 - item.frame->timestampUs) / 1000.0 : -1;
+    if (presenter) {
+      if (auto shown = presenter->present(*item.frame, item.face, item.reading, fps, latencyMs);
+          !shown) {
+        outcome = shown;
+        stopUpstream();
+        break;
+      }
+      trackerEnabled.store(presenter->trackerEnabled(), std::memory_order_relaxed);
     }
     item.timings.set("render", core::monotonicNowUs() - t0);
-    if (trace) trace->write(item.face, item.timings);
+    if (trace) {
+      if (options.reader) {
+        const analysis::ExpressionReading& r = item.reading;
+        TraceWriter::Manifold m{r.valid, r.point.x, r.point.y, r.radius, r.error,
+                                r.nearestDirection, options.reader->label(r.nearestDirection)};
+        trace->write(item.face, item.timings, &m);
+      } else {
+        trace->write(item.face, item.timings);
+      }
+    }
     ++summary.framesProcessed;
     if (item.face.status == analysis::TrackStatus::kOk) ++summary.framesTracked;
+    if (item.reading.valid) ++summary.framesRead;
   }
   captureThread.join();
   analysisThread.join();
@@ -177,8 +207,8 @@ core::Result<PipelineSummary> runPipeline(capture::FrameSource& source,
   summary.sourceError = sourceError;
   if (!outcome) return std::unexpected(outcome.error());
   // Complete the outputs even after a broken source or Ctrl-C: what was processed is kept.
-  if (video) {
-    if (auto done = video->finish(); !done) return std::unexpected(done.error());
+  if (presenter) {
+    if (auto done = presenter->finish(); !done) return std::unexpected(done.error());
   }
   if (trace) {
     if (auto done = trace->finish(); !done) return std::unexpected(done.error());

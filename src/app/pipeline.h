@@ -1,4 +1,6 @@
-// The landmark pipeline: capture thread -> analysis thread -> main thread (sink, trace).
+// The pipeline: capture thread -> analysis thread (track, and with a person model AAM
+// projection + manifold reading) -> main thread (Presenter: motion models, avatar, composed
+// view, sinks; trace).
 //
 // Live runs use latest-wins mailboxes (a slow stage drops frames, never adds latency);
 // replay runs use blocking bounded queues (nothing dropped, deterministic output). Every
@@ -12,6 +14,7 @@
 #include <string>
 
 #include "analysis/face_tracker.h"
+#include "analysis/person_model/expression_reader.h"
 #include "capture/frame_source.h"
 #include "core/config.h"
 #include "core/error.h"
@@ -25,12 +28,19 @@ struct PipelineOptions {
   std::string tracePath;      // JSONL trace, optional
   int64_t maxFrames = -1;     // stop after this many captured frames (-1 = all)
   std::string title = "mimic";
+  const analysis::ExpressionReader* reader = nullptr;  // person model: read expressions
+  bool readLayout = false;    // camera + large disk (mimic read) instead of camera + avatar
+  cv::Size viewSize{1280, 720};
+  std::string avatarPath;     // empty = generated default head
+  std::string dynamicsPath;   // empty = config/dynamics_default.json
+  uint64_t seed = 1;
 };
 
 struct PipelineSummary {
   int64_t framesCaptured = 0;
   int64_t framesProcessed = 0;  // frames that reached the main thread (trace lines)
   int64_t framesTracked = 0;    // of those, status ok
+  int64_t framesRead = 0;       // of those, read on the manifold (person model)
   int64_t framesDropped = 0;    // live only: replaced in a mailbox before being used
   double seconds = 0;
   bool interrupted = false;     // Ctrl-C or window closed

@@ -5,6 +5,28 @@
 #include <filesystem>
 
 namespace mimic::app {
+namespace {
+
+// Appends `text` as a JSON string literal (quotes, backslashes and control characters escaped).
+void appendJsonString(std::string_view text, std::string& out) {
+  out += '"';
+  for (const char ch : text) {
+    const auto c = static_cast<unsigned char>(ch);
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += ch;
+    } else if (c < 0x20) {
+      char esc[8];
+      std::snprintf(esc, sizeof esc, "\\u%04x", c);
+      out += esc;
+    } else {
+      out += ch;
+    }
+  }
+  out += '"';
+}
+
+}  // namespace
 
 core::Result<TraceWriter> TraceWriter::open(const std::string& path) {
   std::FILE* file = std::fopen((path + ".partial").c_str(), "wb");
@@ -25,7 +47,8 @@ TraceWriter::~TraceWriter() {
   }
 }
 
-void TraceWriter::write(const analysis::FaceObservation& face, const core::StageTimings& timings) {
+void TraceWriter::write(const analysis::FaceObservation& face, const core::StageTimings& timings,
+                        const Manifold* manifold) {
   // Hand-formatted (not a JSON DOM) to stay allocation-free per frame; the fields are numbers
   // and fixed words, so no escaping is needed.
   char buf[64];
@@ -53,7 +76,22 @@ void TraceWriter::write(const analysis::FaceObservation& face, const core::Stage
     line_ += buf;
     first = false;
   }
-  line_ += "}}\n";
+  line_ += "}";
+  if (manifold) {
+    if (!manifold->valid) {
+      line_ += ",\"manifold\":null";
+    } else {
+      std::snprintf(buf, sizeof buf, ",\"manifold\":{\"point\":[%.4f,%.4f],\"radius\":%.4f,",
+                    manifold->x, manifold->y, manifold->radius);
+      line_ += buf;
+      std::snprintf(buf, sizeof buf, "\"nearest\":%d,\"label\":", manifold->nearest);
+      line_ += buf;
+      appendJsonString(manifold->label, line_);  // labels are user-editable
+      std::snprintf(buf, sizeof buf, ",\"error\":%.4f}", manifold->error);
+      line_ += buf;
+    }
+  }
+  line_ += "}\n";
   std::fwrite(line_.data(), 1, line_.size(), file_);
 }
 

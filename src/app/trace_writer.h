@@ -1,6 +1,11 @@
 // Writes the per-frame trace: one JSON object per processed frame (JSON Lines).
 //
-//   {"seq":..,"ts_us":..,"status":"ok|lost","landmarks":[[x,y] x68],"timings_us":{...}}
+//   {"seq":..,"ts_us":..,"status":"ok|lost","landmarks":[[x,y] x68],"detector_ran":..,
+//    "timings_us":{...}}
+// With a person model (read, or replay --person), also
+//   "manifold":{"point":[x,y],"radius":..,"nearest":i,"label":"..","error":..}
+// (disk coordinates; nearest -1 and label "" at the neutral), or "manifold":null when the face
+// was not read (lost).
 //
 // Later features add fields; existing ones keep their meaning (backwards compatible).
 // The file is written to "<path>.partial" and renamed into place by finish(), so a trace is
@@ -9,6 +14,7 @@
 
 #include <cstdio>
 #include <string>
+#include <string_view>
 
 #include "analysis/face_observation.h"
 #include "core/error.h"
@@ -23,7 +29,14 @@ class TraceWriter {
   TraceWriter& operator=(TraceWriter&&) = delete;
   ~TraceWriter();  // an unfinished trace is removed
 
-  void write(const analysis::FaceObservation& face, const core::StageTimings& timings);
+  struct Manifold {
+    bool valid = false;
+    float x = 0, y = 0, radius = 0, error = 0;
+    int nearest = -1;
+    std::string_view label;
+  };
+  void write(const analysis::FaceObservation& face, const core::StageTimings& timings,
+             const Manifold* manifold = nullptr);
 
   // Flushes and renames the trace into place.
   core::Result<void> finish();

@@ -26,8 +26,24 @@ TEST(Cli, MissingVideoIsNamed) {
   EXPECT_FALSE(std::filesystem::exists(kTmp + "/x.mp4"));
 }
 
+TEST(Cli, ReadNeedsAPersonModelAndOneSource) {
+  RunResult noPerson = runMimic("read x.mp4 --headless", "read_no_person");
+  EXPECT_NE(noPerson.exitCode, 0);
+  EXPECT_NE(noPerson.err.find("--person is required"), std::string::npos) << noPerson.err;
+  RunResult noSource = runMimic("read --person m.model --headless", "read_no_source");
+  EXPECT_EQ(noSource.exitCode, 2);
+  EXPECT_NE(noSource.err.find("read: give either a video or --live"), std::string::npos)
+      << noSource.err;
+  RunResult badModel = runMimic("read " + kShared + "/recordings/single_face_smile.mp4 --person "
+                                "/nonexistent/m.model --headless",
+                                "read_bad");
+  EXPECT_EQ(badModel.exitCode, 1);
+  EXPECT_NE(badModel.err.find("/nonexistent/m.model: no such file"), std::string::npos)
+      << badModel.err;
+}
+
 TEST(Cli, StubModesSayNotImplementedAndFail) {
-  for (const char* mode : {"read", "record"}) {
+  for (const char* mode : {"record"}) {
     RunResult r = runMimic(std::string(mode) + " something", std::string("stub_") + mode);
     EXPECT_EQ(r.exitCode, 2) << mode;
     EXPECT_NE(r.err.find("not implemented yet"), std::string::npos) << r.err;

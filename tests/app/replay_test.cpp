@@ -19,7 +19,7 @@ namespace {
 
 namespace fs = std::filesystem;
 const std::string kShared = MIMIC_SHARED_DIR;
-const std::string kTmp = MIMIC_TEST_TMP;
+const std::string kTmp = processTmp();
 
 std::vector<nlohmann::json> readTrace(const std::string& path) {
   std::vector<nlohmann::json> lines;
@@ -39,6 +39,9 @@ int countFrames(const std::string& path, cv::Size* size) {
   }
   return n;
 }
+
+// Where the 640x360 source lands in the composed 1280x720 view.
+cv::Rect cameraPanelRect() { return {0, 180, 640, 360}; }
 
 class ReplaySmile : public ::testing::Test {
  protected:
@@ -72,13 +75,65 @@ TEST_F(ReplaySmile, WritesOneTraceLinePerFrameWith68Landmarks) {
   EXPECT_FALSE(fs::exists(kTmp + "/smile.jsonl.partial"));
 }
 
-TEST_F(ReplaySmile, WritesA72FrameOverlayVideo) {
+TEST_F(ReplaySmile, WritesA72FrameComposedVideo) {
   ASSERT_EQ(result_.exitCode, 0) << result_.err;
   cv::Size size;
   EXPECT_EQ(countFrames(kTmp + "/smile.mp4", &size), 72);
-  EXPECT_EQ(size, cv::Size(640, 360));
+  EXPECT_EQ(size, cv::Size(1280, 720)) << "the composed view, --view-size default";
   EXPECT_FALSE(fs::exists(kTmp + "/.smile.partial.mp4"));
-  EXPECT_NE(result_.err.find("wrote overlay video"), std::string::npos);
+  EXPECT_NE(result_.err.find("wrote video"), std::string::npos);
+}
+
+TEST_F(ReplaySmile, ComposedViewShowsTheCameraLeftAndTheAvatarRight) {
+  ASSERT_EQ(result_.exitCode, 0) << result_.err;
+  cv::VideoCapture composed(kTmp + "/smile.mp4", cv::CAP_FFMPEG);
+  cv::VideoCapture source(kShared + "/recordings/single_face_smile.mp4", cv::CAP_FFMPEG);
+  cv::Mat view, frame, scaled;
+  for (int i = 0; i <= 40; ++i) {
+    ASSERT_TRUE(composed.read(view));
+    ASSERT_TRUE(source.read(frame));
+  }
+  // Camera panel: the 640x360 source letterboxed into the 640x720 left half (rows 180..539).
+  // Away from the face (landmark mesh) and the disk inset, it is the source frame, up to the
+  // MPEG-4 encoding (mean abs difference a few grey levels; a wrong placement gives >30).
+  const cv::Rect strip(0, 0, 200, 280);  // top-left of the frame: door and wall
+  cv::Mat a = view(cameraPanelRect())(strip), b = frame(strip);
+  EXPECT_LT(cv::norm(a, b, cv::NORM_L1) / (a.total() * 3), 8.0);
+  // Avatar panel: the head is drawn (skin tones, red > blue) at its centre, on the dark
+  // gradient background elsewhere.
+  const cv::Vec3b centre = view.at<cv::Vec3b>(330, 960);
+  EXPECT_GT(centre[2], centre[0] + 40) << "skin at the avatar panel centre";
+  const cv::Vec3b corner = view.at<cv::Vec3b>(700, 1270);
+  EXPECT_LT(corner[2], 60) << "background at the panel corner";
+}
+
+TEST(Replay, SameSeedSameVideoAndAvatarMovesWithTheFace) {
+  // Deterministic replay: the motion models run on the frames' clock with a seeded noise.
+  // Lossless FFV1, so equal renders give equal decoded pixels (MPEG-4's rate control would
+  // spread the HUD's differing fps text into the rest of the picture).
+  const std::string video = kShared + "/recordings/single_face_smile.mp4";
+  const std::string config = kTmp + "/ffv1.toml";
+  std::ofstream(config) << "[output]\ncodec = \"FFV1\"\n";
+  for (const char* tag : {"seed_a", "seed_b"}) {
+    RunResult r = runMimic("--config " + config + " replay " + video +
+                               " --headless --max-frames 45 --seed 3 --out " + kTmp + "/" + tag + ".mkv",
+                           tag);
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+  }
+  cv::VideoCapture a(kTmp + "/seed_a.mkv", cv::CAP_FFMPEG), b(kTmp + "/seed_b.mkv", cv::CAP_FFMPEG);
+  cv::Mat fa, fb, first, last;
+  int n = 0;
+  while (a.read(fa)) {
+    ASSERT_TRUE(b.read(fb));
+    const cv::Rect avatar(640, 30, 640, 690);  // below the HUD line (its fps differs)
+    EXPECT_EQ(cv::norm(fa(avatar), fb(avatar), cv::NORM_INF), 0) << "frame " << n;
+    if (n == 0) first = fa(avatar).clone();
+    last = fa(avatar).clone();
+    ++n;
+  }
+  EXPECT_EQ(n, 45);
+  // The person smiles during the clip: the avatar's face changes.
+  EXPECT_GT(cv::norm(first, last, cv::NORM_L1) / (first.total() * 3), 1.0);
 }
 
 TEST_F(ReplaySmile, LandmarksMatchDlibRunDirectlyOnEachFrame) {

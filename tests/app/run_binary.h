@@ -1,7 +1,10 @@
 // Runs the built `mimic` binary as a user would, capturing exit code and output.
 #pragma once
 
+#include <unistd.h>
+
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -22,11 +25,22 @@ inline std::string readFile(const std::string& path) {
   return s.str();
 }
 
+// A scratch folder of this test process: CTest runs each test in its own process, several at
+// once, and suites that produce outputs in SetUpTestSuite must not share file names.
+inline const std::string& processTmp() {
+  static const std::string dir = [] {
+    std::string d = std::string(MIMIC_TEST_TMP) + "/p" + std::to_string(::getpid());
+    std::filesystem::create_directories(d);
+    return d;
+  }();
+  return dir;
+}
+
 // `args` is appended to the binary path verbatim (the caller quotes as needed).
 // `prefix` goes before the binary (e.g. "timeout -s INT 2 ").
 inline RunResult runMimic(const std::string& args, const std::string& tag,
                           const std::string& prefix = "") {
-  const std::string base = std::string(MIMIC_TEST_TMP) + "/run_" + tag;
+  const std::string base = processTmp() + "/run_" + tag;
   const std::string command = std::string("cd ") + MIMIC_TEST_TMP + " && " + prefix + MIMIC_BINARY + " " +
                               args + " >" + base + ".out 2>" + base + ".err </dev/null";
   const int status = std::system(command.c_str());

@@ -1,0 +1,193 @@
+#include "app/presenter.h"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <opencv2/imgproc.hpp>
+#include <spdlog/spdlog.h>
+
+#include "avatar/model/default_head.h"
+#include "avatar/model/gltf_loader.h"
+#include "avatar/motion/dynamics_params.h"
+
+namespace mimic::app {
+namespace {
+
+constexpr size_t kTrailLength = 30;  // about a second of video
+
+core::Result<avatar::DynamicsParams> loadDynamicsOrDefault(const std::string& path) {
+  if (!path.empty()) return avatar::loadDynamics(path);
+  const std::string shipped = std::string(MIMIC_SOURCE_DIR) + "/config/dynamics_default.json";
+  if (std::filesystem::exists(shipped)) return avatar::loadDynamics(shipped);
+  spdlog::warn("{}: not found; the avatar moves with generic (not learned) dynamics", shipped);
+  return avatar::makeGenericDynamics();
+}
+
+}  // namespace
+
+Presenter::Presenter(const PresenterOptions& options, const analysis::ExpressionReader* reader)
+    : options_(options),
+      reader_(reader),
+      composer_(options.viewSize, options.layout),
+      controller_(composer_.manifoldRect(), reader != nullptr) {}
+
+Presenter::~Presenter() {
+  // GL objects before their context.
+  if (gl_) gl_->makeCurrent();
+  renderer_.reset();
+  gl_.reset();
+}
+
+core::Result<std::unique_ptr<Presenter>> Presenter::create(
+    const PresenterOptions& options, const analysis::ExpressionReader* reader) {
+  std::unique_ptr<Presenter> p(new Presenter(options, reader));
+  if (reader) {
+    for (size_t i = 0; i < reader->directionAngles().size(); ++i) {
+      const std::string& label = reader->label(static_cast<int>(i));
+      p->disk_.directions.push_back(
+          {reader->directionAngles()[i], label.empty() ? "d" + std::to_string(i) : label});
+    }
+  }
+  if (options.layout == render::ViewLayout::kImitate) {
+    // The avatar: model, motion models, offscreen renderer.
+    if (!options.avatarPath.empty()) {
+      auto loaded = avatar::loadGltf(options.avatarPath);
+      if (!loaded) return std::unexpected(loaded.error());
+      for (const std::string& w : loaded->warnings) spdlog::warn("{}: {}", options.avatarPath, w);
+      p->avatarModel_.emplace(std::move(*loaded));
+    } else {
+      p->avatarModel_.emplace(avatar::toAvatarModel(avatar::buildDefaultHead()));
+    }
+    auto dynamics = loadDynamicsOrDefault(options.dynamicsPath);
+    if (!dynamics) return std::unexpected(dynamics.error());
+    auto driver = AvatarDriver::create(*p->avatarModel_, *dynamics, options.seed);
+    if (!driver) return std::unexpected(driver.error());
+    p->driver_.emplace(std::move(*driver));
+    if (!p->driver_->expressionNote().empty())
+      spdlog::warn("{}", p->driver_->expressionNote());
+    if (reader) p->driver_->setPersonNeutral(reader->neutralShape());
+    auto gl = render::GlContext::createHidden();
+    if (!gl) {
+      spdlog::warn("avatar panel disabled: {}", gl.error().message);
+    } else {
+      p->gl_ = std::move(*gl);
+      auto renderer = render::AvatarRenderer::create(*p->avatarModel_, p->composer_.avatarRect().size());
+      if (!renderer) spdlog::warn("avatar panel disabled: {}", renderer.error().message);
+      else p->renderer_ = std::move(*renderer);
+    }
+  }
+  if (!options.outPath.empty()) {
+    auto video = render::openVideoFileSink(options.outPath, options.codec, options.fps, options.viewSize);
+    if (!video) return std::unexpected(video.error());
+    p->video_ = std::move(*video);
+  }
+  if (options.window) {
+    auto window = render::openWindowSink(options.title, options.viewSize);
+    if (!window) return std::unexpected(window.error());
+    p->window_ = std::move(*window);
+  }
+  return p;
+}
+
+std::span<const float> Presenter::avatarWeights() const {
+  return driver_ ? driver_->weights() : std::span<const float>{};
+}
+
+void Presenter::updateManifold(const analysis::ExpressionReading& reading) {
+  const bool control = controller_.mode() == ControlMode::kControl;
+  disk_.dragging = controller_.dragging();
+  if (control) {
+    disk_.hasPoint = true;
+    disk_.point = controller_.controlPoint();
+    const float radius = std::hypot(disk_.point.x, disk_.point.y);
+    int nearest = -1;
+    float best = 1e9f;
+    for (size_t i = 0; i < disk_.directions.size() && radius > 1e-3f; ++i) {
+      const float a = std::atan2(disk_.point.y, disk_.point.x);
+      const float d = std::abs(std::remainder(a - disk_.directions[i].angleRad, 6.2831853f));
+      if (d < best) { best = d; nearest = static_cast<int>(i); }
+    }
+    disk_.nearestDirection = nearest;
+    char caption[96];
+    std::snprintf(caption, sizeof caption, "control: %s %.0f%%",
+                  nearest >= 0 ? disk_.directions[nearest].label.c_str() : "neutral", radius * 100);
+    disk_.caption = caption;
+  } else if (reading.valid) {
+    disk_.hasPoint = true;
+    disk_.point = reading.point;
+    disk_.nearestDirection = reading.nearestDirection;
+    trail_.push_back(reading.point);
+    if (trail_.size() > kTrailLength) trail_.pop_front();
+    char caption[128];
+    std::snprintf(caption, sizeof caption, "%s %.0f%%   error %.1f",
+                  reading.nearestDirection >= 0
+                      ? disk_.directions[reading.nearestDirection].label.c_str() : "neutral",
+                  reading.radius * 100, reading.error);
+    disk_.caption = caption;
+  } else {
+    disk_.hasPoint = false;
+    disk_.nearestDirection = -1;
+    disk_.caption = "no face";
+  }
+  disk_.trail.assign(trail_.begin(), trail_.end());
+}
+
+core::Result<void> Presenter::present(const capture::Frame& frame,
+                                      const analysis::FaceObservation& face,
+                                      const analysis::ExpressionReading& reading, double fps,
+                                      double latencyMs) {
+  if (window_) {
+    events_.clear();
+    window_->takeEvents(events_);
+    for (const render::InputEvent& e : events_) controller_.handle(e);
+  }
+  const bool control = controller_.mode() == ControlMode::kControl && reader_;
+  // The motion models run on the frames' clock: deterministic for replays, real time live.
+  const double dt = lastTimestampUs_ < 0 ? 0.0 : (frame.timestampUs - lastTimestampUs_) / 1e6;
+  lastTimestampUs_ = frame.timestampUs;
+  if (driver_) {
+    driver_->setNoise(controller_.noiseEnabled());
+    if (control) driver_->observeShape(reader_->shapeAt(controller_.controlPoint()));
+    else driver_->observe(face);
+    driver_->step(dt);
+    if (renderer_ && controller_.toggles().avatar) {
+      gl_->makeCurrent();  // the window sink makes its own context current when it shows
+      renderer_->render(driver_->weights(), driver_->head(), avatarImage_);
+    }
+  }
+  if (reader_) updateManifold(reading);
+  if (control && controller_.controlRevision() != faceRevision_) {
+    const cv::Size size = composer_.faceInsetRect().size();
+    faceGrey_ = reader_->synthesizeAt(controller_.controlPoint(), size);
+    cv::cvtColor(faceGrey_, faceInset_, cv::COLOR_GRAY2BGR);
+    faceRevision_ = controller_.controlRevision();
+  }
+  render::ViewInput in;
+  in.cameraBgr = &frame.bgr;
+  in.face = &face;
+  in.avatarBgr = renderer_ ? &avatarImage_ : nullptr;
+  in.manifold = &disk_;
+  in.hud = {fps, latencyMs, options_.source};
+  in.trackerStatus = std::string(face.status == analysis::TrackStatus::kOk ? "tracking" : "lost") +
+                     "   mode: " + controller_.modeText();
+  in.faceInset = control ? &faceInset_ : nullptr;
+  in.helpLines = &ViewController::helpLines();
+  in.toggles = controller_.toggles();
+  composer_.compose(in, view_);
+  if (video_) {
+    if (auto shown = video_->show(view_); !shown) return shown;
+  }
+  if (window_) {
+    if (auto shown = window_->show(view_); !shown) return shown;
+  }
+  return {};
+}
+
+bool Presenter::closeRequested() { return window_ && window_->closeRequested(); }
+
+core::Result<void> Presenter::finish() {
+  if (video_) return video_->finish();
+  return {};
+}
+
+}  // namespace mimic::app

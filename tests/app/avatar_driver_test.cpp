@@ -1,0 +1,153 @@
+// AvatarDriver and LandmarkRetargeter against ground truth made with the avatar itself: the
+// default head is rendered at known morph weights and head rotations, its 68 landmark vertices
+// are projected with the renderer's camera, and those 2D points are fed in as a tracked face.
+// What comes back must be the weights and rotation that made them (on the right side: a
+// mirrored mapping would put a left smile on the right).
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "app/avatar_driver.h"
+#include "avatar/model/default_head.h"
+#include "avatar/motion/dynamics_params.h"
+#include "../render/render_test_support.h"
+
+namespace mimic::app {
+namespace {
+
+class AvatarDriverTest : public render::testing::GlTest {
+ protected:
+  static void SetUpTestSuite() {
+    model_ = new avatar::AvatarModel(avatar::toAvatarModel(avatar::buildDefaultHead()));
+  }
+  static void TearDownTestSuite() { delete model_; }
+
+  void SetUp() override {
+    GlTest::SetUp();
+    if (IsSkipped()) return;
+    auto renderer = render::AvatarRenderer::create(*model_, {640, 720});
+    ASSERT_TRUE(renderer) << renderer.error().message;
+    renderer_ = std::move(*renderer);
+    auto dynamics = avatar::loadDynamics(std::string(MIMIC_SOURCE_DIR) + "/config/dynamics_default.json");
+    ASSERT_TRUE(dynamics) << dynamics.error().message;
+    dynamics_ = *dynamics;
+  }
+  void TearDown() override {
+    renderer_.reset();
+    GlTest::TearDown();
+  }
+
+  // The avatar's landmarks as the tracker would report them for a render at `weights`, `head`.
+  analysis::FaceObservation landmarksOf(const std::vector<float>& weights, render::HeadRotation head) {
+    renderer_->render(weights, head);  // sets the camera and head used by project()
+    analysis::FaceObservation face;
+    face.status = analysis::TrackStatus::kOk;
+    // Rest positions plus the weighted morph deltas of each landmark vertex.
+    for (int i = 0; i < analysis::kNumLandmarks; ++i) {
+      const avatar::VertexRef& v = model_->landmarks[i];
+      const avatar::Primitive& p = model_->meshes[v.mesh].primitives[v.primitive];
+      std::array<float, 3> local = {p.positions[3 * v.vertex], p.positions[3 * v.vertex + 1],
+                                    p.positions[3 * v.vertex + 2]};
+      for (const avatar::MorphTarget& t : p.targets)
+        for (int k = 0; k < 3; ++k) local[k] += weights[t.channel] * t.positionDelta[3 * v.vertex + k];
+      std::array<float, 3> world = local;
+      for (const avatar::Node& n : model_->nodes)
+        if (n.mesh == v.mesh) world = avatar::transformPoint(n.world, local);
+      const auto px = renderer_->project(world);
+      face.landmarksPx[i] = {px[0], px[1]};
+    }
+    return face;
+  }
+
+  std::vector<float> weightsWith(std::initializer_list<std::pair<const char*, float>> set) {
+    std::vector<float> w(model_->channels.size(), 0.0f);
+    for (const auto& [name, value] : set) w[*model_->findChannel(name)] = value;
+    return w;
+  }
+
+  float weight(const AvatarDriver& d, const char* name) {
+    return d.weights()[*model_->findChannel(name)];
+  }
+
+  static avatar::AvatarModel* model_;
+  std::unique_ptr<render::AvatarRenderer> renderer_;
+  avatar::DynamicsParams dynamics_;
+};
+avatar::AvatarModel* AvatarDriverTest::model_ = nullptr;
+
+TEST_F(AvatarDriverTest, RetargeterRecoversWeightsFromExactDisplacements) {
+  // Straight from the basis: displacement = B w must give back w (the solve itself).
+  auto r = avatar::LandmarkRetargeter::create(*model_);
+  ASSERT_TRUE(r) << r.error().message;
+  const std::vector<float> truth = weightsWith({{"jawOpen", 0.5f}, {"mouthSmileLeft", 0.7f},
+                                               {"browInnerUp", 0.4f}, {"eyeBlinkRight", 0.9f}});
+  avatar::Shape68 d;
+  d.fill(Eigen::Vector2d::Zero());  // Eigen vectors are not zero-initialised
+  for (int m = 0; m < avatar::kMarkers; ++m)
+    for (size_t c = 0; c < truth.size(); ++c) d[m] += truth[c] * r->basis(static_cast<int>(c), m);
+  std::vector<float> out(truth.size());
+  for (int i = 0; i < 20; ++i) r->solve(d, out);  // warm-started sweeps converge
+  for (const char* name : {"jawOpen", "mouthSmileLeft", "browInnerUp", "eyeBlinkRight"})
+    EXPECT_NEAR(out[*model_->findChannel(name)], truth[*model_->findChannel(name)], 0.1) << name;
+  EXPECT_LT(out[*model_->findChannel("mouthSmileRight")], 0.2);
+  EXPECT_LT(out[*model_->findChannel("eyeBlinkLeft")], 0.2);
+}
+
+TEST_F(AvatarDriverTest, FollowsARenderedExpressionOnTheRightSide) {
+  auto driver = AvatarDriver::create(*model_, dynamics_, 7);
+  ASSERT_TRUE(driver) << driver.error().message;
+  driver->setNoise(false);
+  const analysis::FaceObservation neutral = landmarksOf(weightsWith({}), {});
+  driver->setPersonNeutral(neutral.landmarksPx);
+  const analysis::FaceObservation smile =
+      landmarksOf(weightsWith({{"mouthSmileLeft", 0.8f}, {"jawOpen", 0.35f}}), {});
+  for (int i = 0; i < 50; ++i) {  // 2 s at 25 fps: the motion models settle
+    driver->observe(smile);
+    driver->step(0.04);
+  }
+  EXPECT_GT(weight(*driver, "mouthSmileLeft"), 0.4);
+  EXPECT_GT(weight(*driver, "mouthSmileLeft"), 2 * weight(*driver, "mouthSmileRight"));
+  EXPECT_NEAR(weight(*driver, "jawOpen"), 0.35, 0.15);
+  EXPECT_LT(weight(*driver, "eyeBlinkLeft"), 0.2);
+  EXPECT_LT(weight(*driver, "browInnerUp"), 0.2);
+  // Lost face: after the hold and the relaxation the avatar is back near neutral.
+  for (int i = 0; i < 100; ++i) {
+    driver->observeLost();
+    driver->step(0.04);
+  }
+  EXPECT_LT(weight(*driver, "mouthSmileLeft"), 0.1);
+  EXPECT_LT(weight(*driver, "jawOpen"), 0.1);
+}
+
+TEST_F(AvatarDriverTest, HeadRotationHasTheSignsAndRoughSizeOfTheRenderedOne) {
+  for (const render::HeadRotation truth : {render::HeadRotation{0.3f, 0, 0},
+                                           render::HeadRotation{-0.3f, 0, 0},
+                                           render::HeadRotation{0, 0.2f, 0},
+                                           render::HeadRotation{0, 0, 0.25f}}) {
+    auto driver = AvatarDriver::create(*model_, dynamics_, 7);
+    ASSERT_TRUE(driver);
+    const analysis::FaceObservation front = landmarksOf(weightsWith({}), {});
+    driver->observe(front);  // the rest pose the rotation is measured from
+    driver->step(0.04);
+    const analysis::FaceObservation turned = landmarksOf(weightsWith({}), truth);
+    for (int i = 0; i < 25; ++i) {
+      driver->observe(turned);
+      driver->step(0.04);
+    }
+    const render::HeadRotation got = driver->head();
+    SCOPED_TRACE(testing::Message() << "truth " << truth.yawRad << " " << truth.pitchRad << " "
+                                    << truth.rollRad << " got " << got.yawRad << " "
+                                    << got.pitchRad << " " << got.rollRad);
+    // Weak-perspective template fit against a generic template: signs exact, sizes within 50%.
+    auto check = [](float t, float g) {
+      if (t == 0) return std::abs(g) < 0.12f;
+      return g * t > 0 && std::abs(g) > 0.5f * std::abs(t) && std::abs(g) < 1.5f * std::abs(t);
+    };
+    EXPECT_TRUE(check(truth.yawRad, got.yawRad));
+    EXPECT_TRUE(check(truth.pitchRad, got.pitchRad));
+    EXPECT_TRUE(check(truth.rollRad, got.rollRad));
+  }
+}
+
+}  // namespace
+}  // namespace mimic::app
