@@ -137,6 +137,7 @@ nlohmann::json describePersonModel(const analysis::PersonModel& m) {
   }
   j["reduced_database"] = reduced;
   j["labels"] = m.labels;
+  j["pose_component_removed"] = m.poseToAppearance.size() != 0;
   return j;
 }
 

@@ -18,6 +18,9 @@ void registerCalibrateCommands(CLI::App& app, CommandContext& context) {
       std::string video, out, report;
       int maxFrames = 1500;
       int64_t neutralFrame = -1;
+      bool removePose = false;
+      float maxYaw = analysis::CalibrationOptions{}.maxYawDeg;
+      float maxPitch = analysis::CalibrationOptions{}.maxPitchDeg;
     };
     auto a = std::make_shared<Args>();
     CLI::App* cmd = app.add_subcommand("calibrate", "Build a person model from a recording");
@@ -34,12 +37,26 @@ void registerCalibrateCommands(CLI::App& app, CommandContext& context) {
                     "Source frame index of a neutral (resting) face; default: chosen "
                     "automatically (check it in the report's disk_faces.png)")
         ->check(CLI::NonNegativeNumber);
+    cmd->add_option("--max-yaw", a->maxYaw,
+                    "Drop frames turned further than this (degrees, from the usual pose)")
+        ->check(CLI::Range(1.0, 90.0))
+        ->capture_default_str();
+    cmd->add_option("--max-pitch", a->maxPitch,
+                    "Drop frames nodding further than this (degrees, from the usual pose)")
+        ->check(CLI::Range(1.0, 90.0))
+        ->capture_default_str();
+    cmd->add_flag("--remove-pose", a->removePose,
+                  "Also remove the appearance component that varies linearly with the head "
+                  "pose (when the person turns their head independently of the expression)");
     cmd->callback([&context, a] {
       const core::Config* config = context.config();
       if (!config) return;
       analysis::CalibrationOptions options;
       options.maxCorpusFrames = a->maxFrames;
       options.neutralFrame = a->neutralFrame;
+      options.maxYawDeg = a->maxYaw;
+      options.maxPitchDeg = a->maxPitch;
+      options.removePoseComponent = a->removePose;
       analysis::CalibrationStats stats;
       auto model = analysis::calibratePerson(a->video, config->tracker, options, &stats);
       if (!model) return context.fail(model.error().message);

@@ -44,6 +44,24 @@ TEST(ExpressionLabels, RecognisesPlantedDeformations) {
   EXPECT_EQ(suggestLabel(n, moved(n, {6, 7, 8, 9, 10}, 3.f, 0.f)).label, "unlabelled");
 }
 
+TEST(ExpressionLabels, ALaughIsJoyAndCryingIsNot) {
+  const Landmarks n = syntheticFrontalFace();
+  // A laugh (franck.webm): wide smile, jaw dropped, brows up a little, eyes squeezed. It has
+  // what the surprise rule looks at (brows up, mouth open) but squeezed eyes and a stretched
+  // mouth.
+  Landmarks laugh = moved(n, {48}, -6.f, -2.f);
+  laugh = moved(laugh, {54}, 6.f, -2.f);
+  laugh = moved(laugh, {17, 18, 19, 20, 21, 22, 23, 24, 25, 26}, 0.f, -2.5f);
+  laugh = moved(laugh, {56, 57, 58, 65, 66, 67, 5, 6, 7, 8, 9, 10, 11}, 0.f, 6.f);
+  laugh = moved(laugh, {41, 40, 47, 46}, 0.f, -2.f);
+  EXPECT_EQ(suggestLabel(n, laugh).label, "joy");
+  // Crying (the Pexels clip): eyes squeezed and corners pulled up, but the mouth narrows.
+  Landmarks crying = moved(n, {48}, 3.f, -3.f);
+  crying = moved(crying, {54}, -3.f, -3.f);
+  crying = moved(crying, {41, 40, 47, 46}, 0.f, -2.f);
+  EXPECT_NE(suggestLabel(n, crying).label, "joy");
+}
+
 TEST(ExpressionLabels, IgnoresHeadSimilarityAndMeasuresInInterocularUnits) {
   const Landmarks n = syntheticFrontalFace();
   const Landmarks s = surprise(n);

@@ -136,7 +136,7 @@ TEST_F(PersonCalibrationTest, DamagedFilesAreRejectedWithTheirReason) {
   const std::string wrongVersion = tmpPath("version.bin");
   writeAll(wrongVersion, version);
   EXPECT_EQ(loadPersonModel(wrongVersion).error().message,
-            wrongVersion + ": unsupported person model version 7 (expected 1)");
+            wrongVersion + ": unsupported person model version 7 (expected 2)");
 
   const std::string notModel = tmpPath("notmodel.bin");
   writeAll(notModel, {'h', 'e', 'l', 'l', 'o'});

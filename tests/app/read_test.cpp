@@ -3,12 +3,14 @@
 // through the same model), and the video's disk panel against the trace.
 #include <gtest/gtest.h>
 
+#include <Eigen/LU>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <opencv2/videoio.hpp>
 
+#include "analysis/person_model/calibration.h"
 #include "analysis/person_model/expression_reader.h"
 #include "render/panels/manifold_widget.h"
 #include "run_binary.h"
@@ -23,7 +25,9 @@ const std::string kVideo = kShared + "/recordings/lp_d18_mouth_laugh.mp4";
 class ReadLaugh : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    calibrate_ = runMimic("calibrate " + kVideo + " --out " + kTmp + "/read_person.model", "read_cal");
+    // --remove-pose: the reader must then remove the pose component itself (checked below).
+    calibrate_ = runMimic("calibrate " + kVideo + " --remove-pose --out " + kTmp + "/read_person.model",
+                          "read_cal");
     if (calibrate_.exitCode != 0) return;
     read_ = runMimic("read " + kVideo + " --person " + kTmp + "/read_person.model --headless --out " +
                          kTmp + "/read.mp4 --trace " + kTmp + "/read.jsonl",
@@ -89,6 +93,48 @@ TEST_F(ReadLaugh, TracePointsMatchTheReaderRunDirectly) {
   EXPECT_GT(checked, 10);
 }
 
+TEST_F(ReadLaugh, CorpusFramesAreReadWhereCalibrationPutThem) {
+  // The calibration projected its corpus frames (grey crops, pose component removed); read
+  // projects full colour frames and removes the pose component itself. Both routes must put a
+  // corpus frame at the same place on the disk.
+  ASSERT_EQ(read_.exitCode, 0) << read_.err;
+  auto model = analysis::loadPersonModel(kTmp + "/read_person.model");
+  ASSERT_TRUE(model) << model.error().message;
+  ASSERT_EQ(model->poseToAppearance.rows(), model->corpus.rows()) << "pose component estimated";
+  auto reader = analysis::ExpressionReader::create(
+      std::make_shared<const analysis::PersonModel>(*model));
+  ASSERT_TRUE(reader);
+  int checked = 0;
+  for (int i = 0; i < model->corpus.cols(); i += 5) {
+    const int64_t seq = model->corpusSeq[i];
+    ASSERT_LT(static_cast<size_t>(seq), trace_.size());
+    const auto& m = trace_[seq]["manifold"];
+    ASSERT_FALSE(m.is_null()) << "corpus frames were tracked";
+    const analysis::ExpressionReading r = reader->readAppearance(model->corpus.col(i));
+    EXPECT_NEAR(r.point.x, m["point"][0].get<double>(), 0.05) << "frame " << seq;
+    EXPECT_NEAR(r.point.y, m["point"][1].get<double>(), 0.05) << "frame " << seq;
+    ++checked;
+  }
+  EXPECT_GT(checked, 10);
+  // And what --remove-pose promised: the corpus no longer varies linearly with the head pose
+  // (re-estimated here from the trace's landmarks), while the removed component was sizeable.
+  const int n = static_cast<int>(model->corpus.cols());
+  Eigen::MatrixXf pose(2, n);
+  for (int i = 0; i < n; ++i) {
+    analysis::Landmarks lm;
+    const auto& t = trace_[model->corpusSeq[i]]["landmarks"];
+    for (int k = 0; k < 68; ++k) lm[k] = {t[k][0].get<float>(), t[k][1].get<float>()};
+    const analysis::HeadPose p = analysis::estimateHeadPose(lm);
+    pose.col(i) << p.yawDeg, p.pitchDeg;
+  }
+  pose.colwise() -= pose.rowwise().mean();
+  const Eigen::MatrixXf centred = model->corpus.colwise() - model->corpus.rowwise().mean();
+  const Eigen::Matrix2f gram = pose * pose.transpose();
+  const Eigen::MatrixXf left = centred * pose.transpose() * gram.inverse();
+  EXPECT_LT(left.norm(), 0.05f * model->poseToAppearance.norm());
+  EXPECT_GT(model->poseToAppearance.norm(), 0.0f);
+}
+
 TEST_F(ReadLaugh, VideoShowsTheLivePointWhereTheTraceSaysOnTheDisk) {
   ASSERT_EQ(read_.exitCode, 0) << read_.err;
   cv::VideoCapture cap(kTmp + "/read.mp4", cv::CAP_FFMPEG);
@@ -108,6 +154,51 @@ TEST_F(ReadLaugh, VideoShowsTheLivePointWhereTheTraceSaysOnTheDisk) {
   }
   EXPECT_GT(checked, 10);
   EXPECT_GE(hits, checked * 9 / 10) << hits << " of " << checked;
+}
+
+}  // namespace
+}  // namespace mimic::testing
+
+namespace mimic::testing {
+namespace {
+
+// Issue 3: "sad and joyful frames of the Pexels clip project onto clearly different angular
+// sectors of the disk". The clip (looked at frame by frame): 0-227 crying, 228-249 the change,
+// 250-471 smiling and laughing.
+TEST(PexelsSadToJoy, SadAndJoyfulFramesLandInDifferentSectors) {
+  const std::string out = processTmp() + "/pexels.model";
+  RunResult r = runMimic("calibrate " + kShared + "/recordings/pexels_langer_sad_to_joy.mp4 --out " + out,
+                         "pexels_cal");
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  auto model = analysis::loadPersonModel(out);
+  ASSERT_TRUE(model) << model.error().message;
+  auto reader = analysis::ExpressionReader::create(
+      std::make_shared<const analysis::PersonModel>(*model));
+  ASSERT_TRUE(reader);
+  std::vector<float> sad, joyful;
+  for (int i = 0; i < model->corpus.cols(); ++i) {
+    const analysis::ExpressionReading p = reader->readAppearance(model->corpus.col(i));
+    if (p.radius < 0.05f) continue;  // at the neutral: no angle
+    const float angle = std::atan2(p.point.y, p.point.x);
+    if (model->corpusSeq[i] < 228) sad.push_back(angle);
+    else if (model->corpusSeq[i] >= 250) joyful.push_back(angle);
+  }
+  ASSERT_GT(sad.size(), 50u);
+  ASSERT_GT(joyful.size(), 50u);
+  auto circularMean = [](const std::vector<float>& a) {
+    double s = 0, c = 0;
+    for (float x : a) s += std::sin(x), c += std::cos(x);
+    return std::atan2(s, c);
+  };
+  auto gap = [](double a, double b) { return std::abs(std::remainder(a - b, 2 * M_PI)); };
+  const double ms = circularMean(sad), mj = circularMean(joyful);
+  EXPECT_GT(gap(ms, mj), M_PI / 2) << "sector centres at least 90 degrees apart";
+  // Each frame nearer its own class's centre than the other's, for most frames.
+  int sadRight = 0, joyRight = 0;
+  for (float a : sad) sadRight += gap(a, ms) < gap(a, mj);
+  for (float a : joyful) joyRight += gap(a, mj) < gap(a, ms);
+  EXPECT_GT(sadRight, 0.8 * sad.size()) << sadRight << " of " << sad.size();
+  EXPECT_GT(joyRight, 0.8 * joyful.size()) << joyRight << " of " << joyful.size();
 }
 
 }  // namespace

@@ -69,11 +69,11 @@ ExpressionLabel suggestLabel(const Landmarks& neutral, const Landmarks& expressi
   ExpressionLabel out;
   const ExpressionFeatures f = expressionFeatures(neutral, expression);
   out.features = f;
-  if (f.browRaise > t && f.mouthOpen > 2 * t)
+  if (f.browRaise > t && f.mouthOpen > 2 * t && f.eyeOpen > -t / 2 && f.mouthWidth < 2 * t)
     out.label = "surprise";
   else if (f.innerBrowRaise > t && f.eyeOpen > t / 2 && f.mouthWidth > t)
     out.label = "fear";
-  else if (f.cornerLift > t && (f.eyeOpen < -t / 4 || f.mouthWidth > t))
+  else if (f.cornerLift > t && f.mouthWidth > 0 && (f.eyeOpen < -t / 4 || f.mouthWidth > t))
     out.label = "joy";
   else if (f.upperLipRaise > t && f.cornerLift <= t / 2 && f.browRaise < t / 2)
     out.label = "disgust";

@@ -15,9 +15,13 @@
 //   browGap       distance between the inner brow ends (21, 22)
 //   eyeOpen       mean eyelid gap (37/38-41/40 and 43/44-47/46)
 // Rules, with t = `threshold` (default 0.04 IOD), first match wins:
-//   surprise  browRaise > t and mouthOpen > 2t
+//   surprise  browRaise > t and mouthOpen > 2t and eyeOpen > -t/2 and mouthWidth < 2t
+//             (eyes not squeezed, mouth dropped rather than stretched: a laugh also raises
+//             the brows and opens the mouth, see franck.webm)
 //   fear      innerBrowRaise > t and eyeOpen > t/2 and mouthWidth > t
-//   joy       cornerLift > t and (eyeOpen < -t/4 or mouthWidth > t)   (cheeks raised)
+//   joy       cornerLift > t and mouthWidth > 0 and (eyeOpen < -t/4 or mouthWidth > t)
+//             (cheeks raised; a mouth that narrows is not a smile: crying squeezes the eyes
+//             and can lift the corners too)
 //   disgust   upperLipRaise > t and cornerLift <= t/2 and browRaise < t/2
 //   anger     browRaise < -t/2 and browGap < -t/2                     (brows down, together)
 //   sadness   cornerLift < -t/2 and innerBrowRaise > t/2

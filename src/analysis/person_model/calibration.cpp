@@ -198,6 +198,21 @@ core::Result<PersonModel> calibratePerson(const std::string& videoPath,
   const int n = static_cast<int>(frames.size());
   model.corpus.resize(aam.numAppearanceModes(), n);
   for (int i = 0; i < n; ++i) model.corpus.col(i) = aam.project(frames[i].grey, frames[i].landmarks);
+  if (options.removePoseComponent) {
+    // Least-squares linear map from the head pose (yaw, pitch) to the appearance vector, over
+    // the corpus, then removed: what is left of c does not vary with the pose linearly, so
+    // head turns do not become dominant directions.
+    Eigen::MatrixXf pose(2, n);
+    for (int i = 0; i < n; ++i)
+      pose.col(i) << frames[i].pose.yawDeg, frames[i].pose.pitchDeg;
+    model.poseMean = pose.rowwise().mean();
+    pose.colwise() -= model.poseMean;
+    const Eigen::MatrixXf centred = model.corpus.colwise() - model.corpus.rowwise().mean();
+    Eigen::Matrix2f gram = pose * pose.transpose();
+    gram.diagonal().array() += 1e-3f * n;  // degenerate when the head never moves
+    model.poseToAppearance = centred * pose.transpose() * gram.inverse();
+    model.corpus -= model.poseToAppearance * pose;
+  }
 
   DominantDirectionOptions directionOptions = options.directions;
   if (options.neutralFrame >= 0) {

@@ -47,6 +47,14 @@ struct CalibrationOptions {
   // or -1 for the automatic choice. For recordings without a resting face, where the
   // automatic neutral lands on an expression (labels are measured from the neutral).
   int64_t neutralFrame = -1;
+  // Remove the part of the appearance vectors that varies linearly with the head pose
+  // (PersonModel::poseToAppearance) before finding the neutral and the directions. Off by
+  // default: it helps when the pose varies independently of the expression (franck.webm: no
+  // direction is a head turn any more, 5 directions instead of 7), but when the person's pose
+  // goes with the expression (Pexels sad-to-joy: head down crying, up laughing) it removes the
+  // expression too (sad and joyful frames stop separating on the disk). Measured in the notes
+  // of issue 3; the pose threshold above is always applied.
+  bool removePoseComponent = false;
   AamOptions aam;
   DominantDirectionOptions directions;
   bool progress = true;          // "\rcalibrate: n/N frames (ETA s)" to stderr when a tty

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "analysis/person_model/calibration.h"
+
 namespace mimic::analysis {
 
 ExpressionReader::ExpressionReader(std::shared_ptr<const PersonModel> model)
@@ -38,7 +40,14 @@ ExpressionReading ExpressionReader::readAppearance(const Eigen::VectorXf& c) con
 }
 
 ExpressionReading ExpressionReader::read(const cv::Mat& image, const Landmarks& landmarksPx) const {
-  return readAppearance(aam_.project(image, landmarksPx));
+  Eigen::VectorXf c = aam_.project(image, landmarksPx);
+  if (model_->poseToAppearance.size() != 0) {
+    // The calibration removed the pose component from the corpus: do the same here.
+    const HeadPose pose = estimateHeadPose(landmarksPx);
+    const Eigen::Vector2f p(pose.yawDeg, pose.pitchDeg);
+    c -= model_->poseToAppearance * (p - model_->poseMean);
+  }
+  return readAppearance(c);
 }
 
 Eigen::VectorXf ExpressionReader::appearanceAt(cv::Point2f disk) const {

@@ -1,7 +1,8 @@
 // Expression reading (thesis 6.2): a tracked face -> a point on the person's expression manifold.
 //
 // Per frame: the AAM appearance vector c of the face (AamModel::project, from the image and the
-// 68 landmarks), then its projection on the 2D simplex fan (ExpressionManifold::project):
+// 68 landmarks), minus the model's pose component (PersonModel::poseToAppearance at the face's
+// estimated yaw/pitch), then its projection on the 2D simplex fan (ExpressionManifold::project):
 // disk coordinates, intensity (radius), nearest dominant direction and its label, and the
 // projection error. The inverse, for interactive control (4.3.3): a disk point -> appearance
 // vector through the TPS control map -> the person's face synthesised by the AAM.
@@ -38,7 +39,7 @@ class ExpressionReader {
   static core::Result<ExpressionReader> create(std::shared_ptr<const PersonModel> model);
 
   ExpressionReading read(const cv::Mat& image, const Landmarks& landmarksPx) const;
-  // The same from an appearance vector (N_a).
+  // The same from an appearance vector (N_a, pose component already removed).
   ExpressionReading readAppearance(const Eigen::VectorXf& c) const;
 
   // The person's face (grey, `size`) synthesised at disk point `disk` (clamped to the disk).

@@ -182,6 +182,9 @@ void writePayload(Writer& w, const PersonModel& m) {
   w.pod(m.controlMap.lambda);
   w.pod<uint64_t>(m.labels.size());
   for (const std::string& s : m.labels) w.str(s);
+  w.mat(m.poseToAppearance);
+  w.pod(m.poseMean.x());
+  w.pod(m.poseMean.y());
 }
 
 PersonModel readPayload(Reader& r) {
@@ -240,6 +243,9 @@ PersonModel readPayload(Reader& r) {
   uint64_t labels = r.pod<uint64_t>("label list");
   if (labels > r.remaining()) r.fail("label list");
   for (uint64_t i = 0; r.ok() && i < labels; ++i) m.labels.push_back(r.str("label list"));
+  m.poseToAppearance = r.mat<Eigen::MatrixXf>("pose component");
+  m.poseMean.x() = r.pod<float>("pose mean");
+  m.poseMean.y() = r.pod<float>("pose mean");
   if (r.ok() && r.remaining() != 0) r.fail("payload length");
   // Cross-field consistency a model user relies on.
   const int64_t na = a.appearance.numModes();
@@ -248,6 +254,9 @@ PersonModel readPayload(Reader& r) {
     r.fail("corpus dimensions");
   if (r.ok() && (d.neutralIndex < 0 || d.neutralIndex >= m.corpus.cols()))
     r.fail("neutral index");
+  if (r.ok() && m.poseToAppearance.size() != 0 &&
+      (m.poseToAppearance.rows() != na || m.poseToAppearance.cols() != 2))
+    r.fail("pose component");
   return m;
 }
 

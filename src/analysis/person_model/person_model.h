@@ -38,7 +38,7 @@
 
 namespace mimic::analysis {
 
-inline constexpr uint32_t kPersonModelVersion = 1;
+inline constexpr uint32_t kPersonModelVersion = 2;  // 2: pose component
 
 struct PersonModel {
   std::string sourceVideo;
@@ -52,6 +52,12 @@ struct PersonModel {
   ReducedDatabase reducedDatabase;
   ThinPlateSplineData controlMap;
   std::vector<std::string> labels;  // one per dominant direction
+  // Pose component (issue 3: no dominant direction may be a head turn): the corpus vectors are
+  // c - poseToAppearance * (pose - poseMean), pose = (yaw, pitch) in degrees from
+  // estimateHeadPose; readers apply the same correction to every projected face.
+  // N_a x 2 (zero when not estimated) and 2.
+  Eigen::MatrixXf poseToAppearance;
+  Eigen::Vector2f poseMean = Eigen::Vector2f::Zero();
 };
 
 core::Result<void> savePersonModel(const PersonModel& model, const std::string& path);
