@@ -19,6 +19,7 @@ void registerCalibrateCommands(CLI::App& app, CommandContext& context) {
       int maxFrames = 1500;
       int64_t neutralFrame = -1;
       bool removePose = false;
+      int64_t maxFramesRead = -1;
       float maxYaw = analysis::CalibrationOptions{}.maxYawDeg;
       float maxPitch = analysis::CalibrationOptions{}.maxPitchDeg;
     };
@@ -45,6 +46,8 @@ void registerCalibrateCommands(CLI::App& app, CommandContext& context) {
                     "Drop frames nodding further than this (degrees, from the usual pose)")
         ->check(CLI::Range(1.0, 90.0))
         ->capture_default_str();
+    cmd->add_option("--max-frames", a->maxFramesRead, "Read only the first N frames of the video")
+        ->check(CLI::PositiveNumber);
     cmd->add_flag("--remove-pose", a->removePose,
                   "Also remove the appearance component that varies linearly with the head "
                   "pose (when the person turns their head independently of the expression)");
@@ -57,6 +60,7 @@ void registerCalibrateCommands(CLI::App& app, CommandContext& context) {
       options.maxYawDeg = a->maxYaw;
       options.maxPitchDeg = a->maxPitch;
       options.removePoseComponent = a->removePose;
+      options.maxFramesRead = a->maxFramesRead;
       analysis::CalibrationStats stats;
       auto model = analysis::calibratePerson(a->video, config->tracker, options, &stats);
       if (!model) return context.fail(model.error().message);

@@ -60,6 +60,16 @@ TEST(ExpressionLabels, ALaughIsJoyAndCryingIsNot) {
   crying = moved(crying, {54}, -3.f, -3.f);
   crying = moved(crying, {41, 40, 47, 46}, 0.f, -2.f);
   EXPECT_NE(suggestLabel(n, crying).label, "joy");
+  // Looking down with closed eyes (franck.webm): the corners seem to rise towards the nose but
+  // the mouth does not widen.
+  Landmarks down = moved(n, {48, 54}, 0.f, -3.f);
+  down = moved(down, {37, 38, 43, 44}, 0.f, 2.f);
+  EXPECT_EQ(suggestLabel(n, down).label, "unlabelled");
+  // A wide smile whose corners sit a little lower: not sadness.
+  Landmarks wide = moved(n, {48}, -5.f, 2.f);
+  wide = moved(wide, {54}, 5.f, 2.f);
+  wide = moved(wide, {21, 22}, 0.f, -3.f);
+  EXPECT_NE(suggestLabel(n, wide).label, "sadness");
 }
 
 TEST(ExpressionLabels, IgnoresHeadSimilarityAndMeasuresInInterocularUnits) {

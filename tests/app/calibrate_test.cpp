@@ -58,6 +58,16 @@ TEST(CalibrateCommandTest, CalibratesAndInspectsARecording) {
   EXPECT_EQ(runCli({"inspect", out, "--json"}), 0);
 }
 
+TEST(CalibrateCommandTest, MaxFramesReadsOnlyTheStartOfTheVideo) {
+  const std::string video = std::string(MIMIC_SHARED_DIR) + "/recordings/lp_d18_mouth_laugh.mp4";
+  const std::string out = std::string(MIMIC_TEST_TMP) + "/calibrate_first120.model";
+  ASSERT_EQ(runCli({"calibrate", video, "--max-frames", "120", "--out", out}), 0);
+  auto model = analysis::loadPersonModel(out);
+  ASSERT_TRUE(model.has_value()) << model.error().message;
+  EXPECT_EQ(model->framesRead, 120);
+  for (int64_t seq : model->corpusSeq) EXPECT_LT(seq, 120);
+}
+
 TEST(CalibrateCommandTest, InspectReportsAMissingModel) {
   ::testing::internal::CaptureStderr();
   EXPECT_EQ(runCli({"inspect", "/nonexistent/x.model", "--json"}), 1);

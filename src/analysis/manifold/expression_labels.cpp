@@ -73,13 +73,13 @@ ExpressionLabel suggestLabel(const Landmarks& neutral, const Landmarks& expressi
     out.label = "surprise";
   else if (f.innerBrowRaise > t && f.eyeOpen > t / 2 && f.mouthWidth > t)
     out.label = "fear";
-  else if (f.cornerLift > t && f.mouthWidth > 0 && (f.eyeOpen < -t / 4 || f.mouthWidth > t))
+  else if (f.cornerLift > t && f.mouthWidth > t)
     out.label = "joy";
   else if (f.upperLipRaise > t && f.cornerLift <= t / 2 && f.browRaise < t / 2)
     out.label = "disgust";
   else if (f.browRaise < -t / 2 && f.browGap < -t / 2)
     out.label = "anger";
-  else if (f.cornerLift < -t / 2 && f.innerBrowRaise > t / 2)
+  else if (f.cornerLift < -t / 2 && f.innerBrowRaise > t / 2 && f.mouthWidth < t)
     out.label = "sadness";
   else
     out.label = "unlabelled";

@@ -19,12 +19,13 @@
 //             (eyes not squeezed, mouth dropped rather than stretched: a laugh also raises
 //             the brows and opens the mouth, see franck.webm)
 //   fear      innerBrowRaise > t and eyeOpen > t/2 and mouthWidth > t
-//   joy       cornerLift > t and mouthWidth > 0 and (eyeOpen < -t/4 or mouthWidth > t)
-//             (cheeks raised; a mouth that narrows is not a smile: crying squeezes the eyes
-//             and can lift the corners too)
+//   joy       cornerLift > t and mouthWidth > t   (AU12 pulls the corners up *and out*: crying
+//             squeezes the eyes and can lift the corners, looking down shortens the
+//             nose-to-corner distance, neither widens the mouth)
 //   disgust   upperLipRaise > t and cornerLift <= t/2 and browRaise < t/2
 //   anger     browRaise < -t/2 and browGap < -t/2                     (brows down, together)
-//   sadness   cornerLift < -t/2 and innerBrowRaise > t/2
+//   sadness   cornerLift < -t/2 and innerBrowRaise > t/2 and mouthWidth < t   (corners down,
+//             not out)
 //   otherwise "unlabelled" (never a guess).
 // Pure function.
 #pragma once

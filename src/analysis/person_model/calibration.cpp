@@ -99,7 +99,9 @@ core::Result<PersonModel> calibratePerson(const std::string& videoPath,
   auto tracker = FaceTracker::create(config);
   if (!tracker) return std::unexpected(tracker.error());
 
-  const int64_t expected = (*source)->expectedFrameCount();
+  int64_t expected = (*source)->expectedFrameCount();
+  if (options.maxFramesRead > 0 && (expected < 0 || expected > options.maxFramesRead))
+    expected = options.maxFramesRead;
   int stride = options.frameStride;
   if (stride <= 0)
     stride = expected > options.maxCorpusFrames
@@ -113,6 +115,7 @@ core::Result<PersonModel> calibratePerson(const std::string& videoPath,
   const auto t0 = Clock::now();
   auto lastPrint = t0;
   for (;;) {
+    if (options.maxFramesRead > 0 && stats.framesRead >= options.maxFramesRead) break;
     auto next = (*source)->next();
     if (!next) return std::unexpected(next.error());
     if (!next->has_value()) break;

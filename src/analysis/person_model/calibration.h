@@ -40,6 +40,7 @@ struct CalibrationOptions {
   bool poseRelativeToMedian = true;
   int frameStride = 0;           // keep every k-th usable frame; 0: automatic
   int maxCorpusFrames = 1500;    // automatic stride keeps about this many (speed)
+  int64_t maxFramesRead = -1;    // read only the first frames of the video (-1: all)
   int maxManifoldDimension = 8;  // dimensionality study 1..this
   int reducedDatabaseSize = 35;
   float controlMapLambda = 0.f;  // TPS smoothing (0: interpolating)
