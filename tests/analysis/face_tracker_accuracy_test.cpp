@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "analysis/face_tracker.h"
+#include "tracker_test_support.h"
 
 namespace mimic::analysis {
 namespace {
@@ -27,17 +28,9 @@ using Points = std::array<cv::Point2f, kNumLandmarks>;
 const std::string kShared = MIMIC_SHARED_DIR;
 const std::string kFaces = kShared + "/faces-annotated/";
 
-std::vector<cv::Mat> readFrames(const std::string& path, int maxFrames = 1 << 30) {
-  cv::VideoCapture capture(path);
-  std::vector<cv::Mat> frames;
-  cv::Mat frame;
-  while (static_cast<int>(frames.size()) < maxFrames && capture.read(frame)) {
-    frames.push_back(frame.clone());
-  }
-  return frames;
-}
+using testing::readFrames;
 
-float distance(cv::Point2f a, cv::Point2f b) { return std::hypot(a.x - b.x, a.y - b.y); }
+using testing::distance;
 
 double meanDistance(const Points& a, const Points& b) {
   double sum = 0;

@@ -2,6 +2,7 @@
 // faces, the detector's cadence, and the mapping of boxes through resampled detections.
 // (Agreement with dlib run directly, accuracy and jitter: face_tracker_accuracy_test.cpp.)
 #include "analysis/face_tracker.h"
+#include "tracker_test_support.h"
 
 #include <gtest/gtest.h>
 
@@ -27,21 +28,13 @@ std::string tmpDir() {
   return dir;
 }
 
-std::vector<cv::Mat> readFrames(const std::string& path, int maxFrames = 1 << 30) {
-  cv::VideoCapture capture(path);
-  std::vector<cv::Mat> frames;
-  cv::Mat frame;
-  while (static_cast<int>(frames.size()) < maxFrames && capture.read(frame)) {
-    frames.push_back(frame.clone());
-  }
-  return frames;
-}
+using testing::readFrames;
 
 cv::Point2f centreOf(const cv::Rect2f& box) {
   return {box.x + (box.width - 1) / 2, box.y + (box.height - 1) / 2};
 }
 
-float distance(cv::Point2f a, cv::Point2f b) { return std::hypot(a.x - b.x, a.y - b.y); }
+using testing::distance;
 
 // A pixel-centre coordinate x in an image upscaled by 2 is at 2x + 0.5.
 cv::Point2f upscaled2(cv::Point2f p) { return 2.0f * p + cv::Point2f(0.5f, 0.5f); }

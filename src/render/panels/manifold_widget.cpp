@@ -48,6 +48,9 @@ void drawManifoldWidget(const ManifoldWidgetState& s, cv::Mat& canvas) {
     cv::Point2f at = g.toPixel(u * 1.12f);
     at.x -= text.width * (0.5f - 0.5f * u.x);
     at.y += text.height * (0.5f + 0.5f * u.y) - 2;
+    // Keep the label inside the canvas (small widgets: labels at the sides would be cut).
+    at.x = std::clamp(at.x, 2.0f, std::max(2.0f, canvas.cols - text.width - 2.0f));
+    at.y = std::clamp(at.y, text.height + 2.0f, canvas.rows - 2.0f);
     cv::putText(canvas, d.label, at, cv::FONT_HERSHEY_SIMPLEX, textScale, colour, 1, cv::LINE_AA);
   }
   for (size_t i = 1; i < s.trail.size(); ++i) {
