@@ -47,7 +47,7 @@ void BM_RenderComposedView720p(benchmark::State& state) {
     disk.point = {0.6f * std::cos(t), 0.6f * std::sin(t)};
     disk.trail.push_back(disk.point);
     if (disk.trail.size() > 30) disk.trail.erase(disk.trail.begin());
-    render::ViewInput in{&camera, &face, &avatarImage, &disk, {30, 42, "bench"}, "tracking"};
+    render::ViewInput in{&camera, &face, &avatarImage, &disk, {30, 42, "bench"}, "tracking", nullptr, nullptr, {}};
     composer.compose(in, out);
     benchmark::DoNotOptimize(out.data);
   }

@@ -56,8 +56,8 @@ void AvatarDriver::setPersonNeutral(const analysis::Landmarks& neutralPx) {
 
 void AvatarDriver::setTargets(const analysis::Landmarks& shapePx) {
   const avatar::Shape68 s = toShape(shapePx);
-  const avatar::Similarity f = avatar::canonicalFrame(s);
-  for (int i = 0; i < avatar::kMarkers; ++i) scratch_[i] = f.apply(s[i]);
+  toCanonical_ = avatar::canonicalFrame(s);
+  for (int i = 0; i < avatar::kMarkers; ++i) scratch_[i] = toCanonical_.apply(s[i]);
   if (!haveNeutral_) {
     personNeutral_ = scratch_;
     haveNeutral_ = true;
@@ -77,15 +77,11 @@ void AvatarDriver::observe(const analysis::FaceObservation& face) {
   if (face.status != analysis::TrackStatus::kOk) return observeLost();
   setTargets(face.landmarksPx);
   const analysis::HeadPose pose = analysis::estimateHeadPose(face.landmarksPx);
-  auto eye = [&](int from) {
-    cv::Point2f c(0, 0);
-    for (int i = from; i < from + 6; ++i) c += face.landmarksPx[i];
-    return c * (1.0f / 6);
-  };
-  const cv::Point2f l = eye(36), r = eye(42);
   yawRaw_ = pose.yawDeg;
   pitchRaw_ = pose.pitchDeg;
-  rollRaw_ = std::atan2(r.y - l.y, r.x - l.x) / kDegToRad;
+  // The eye line's image angle: the canonical frame setTargets() just fitted rotates it onto +x.
+  const Eigen::Matrix2d& sR = toCanonical_.sR;
+  rollRaw_ = static_cast<float>(-std::atan2(sR(1, 0), sR(0, 0))) / kDegToRad;
   if (!havePose_) {
     yawMedian_ = yawRaw_;
     pitchMedian_ = pitchRaw_;

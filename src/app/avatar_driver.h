@@ -25,6 +25,7 @@
 #include "avatar/model/avatar_model.h"
 #include "avatar/motion/dynamics_params.h"
 #include "avatar/motion/motion_models.h"
+#include "avatar/motion/motion_signals.h"
 #include "avatar/retarget/landmark_retarget.h"
 #include "core/error.h"
 #include "render/gl/avatar_renderer.h"
@@ -63,6 +64,7 @@ class AvatarDriver {
   avatar::Shape68 personNeutral_{};  // the person's neutral (canonical)
   bool haveNeutral_ = false, fixedNeutral_ = false;
   avatar::Shape68 scratch_{}, displacement_{};
+  avatar::Similarity toCanonical_;   // of the last shape given to setTargets()
   std::vector<double> targets_;
   bool lost_ = true;
   std::vector<float> weights_;

@@ -64,10 +64,6 @@ void putTextBeside(cv::Mat& img, const std::string& text, const cv::Rect& rect, 
   putTextAt(img, text, origin, scale);
 }
 
-float directionAngle(const analysis::SimplexFanData& fan, int k) {
-  return std::atan2(fan.embedding(1, k), fan.embedding(0, k));
-}
-
 double angleDegrees(double x, double y) {
   double a = std::atan2(y, x) * 180.0 / std::numbers::pi;
   if (a < 0) a += 360.0;
@@ -248,7 +244,7 @@ CorpusDiskPicture drawCorpusDisk(const analysis::PersonModel& m,
   cv::circle(img, centre, cvRound(radius / 2), kLightGrey, 1, cv::LINE_AA);
   cv::circle(img, centre, cvRound(radius), kMidGrey, 1, cv::LINE_AA);
   for (int k = 0; k < nd; ++k) {
-    const float t = directionAngle(m.manifold, k);
+    const float t = analysis::diskAngle(m.manifold, k);
     const cv::Point2f rim = pic.disk.toPixel(std::cos(t), std::sin(t));
     cv::line(img, centre, rim, directionColour(k), 1, cv::LINE_AA);
   }
@@ -264,7 +260,7 @@ CorpusDiskPicture drawCorpusDisk(const analysis::PersonModel& m,
       ++counts[nd];
   }
   for (int k = 0; k < nd; ++k) {
-    const float t = directionAngle(m.manifold, k);
+    const float t = analysis::diskAngle(m.manifold, k);
     const float ux = std::cos(t), uy = -std::sin(t);  // outward, in pixels (y down)
     const cv::Point2f rim = pic.disk.toPixel(std::cos(t), std::sin(t));
     cv::circle(img, rim, 7, directionColour(k), cv::FILLED, cv::LINE_AA);
@@ -323,7 +319,7 @@ DiskFacesPicture drawDiskFaces(const analysis::PersonModel& m, int thumbPx) {
   cv::circle(img, centre, cvRound(radius), kMidGrey, 1, cv::LINE_AA);
   cv::circle(img, centre, cvRound(radius * pic.ringRadius), kLightGrey, 1, cv::LINE_AA);
   for (int k = 0; k < nd; ++k) {
-    const float a = directionAngle(m.manifold, k);
+    const float a = analysis::diskAngle(m.manifold, k);
     cv::line(img, centre, pic.disk.toPixel(std::cos(a), std::sin(a)), directionColour(k), 1,
              cv::LINE_AA);
   }
@@ -340,8 +336,8 @@ DiskFacesPicture drawDiskFaces(const analysis::PersonModel& m, int thumbPx) {
   if (mapUsable && static_cast<int>(order.size()) == nd) {
     for (int k = 0; k < nd; ++k) {
       const int a = order[k], b = order[(k + 1) % nd];
-      const float ta = directionAngle(m.manifold, a);
-      float tb = directionAngle(m.manifold, b);
+      const float ta = analysis::diskAngle(m.manifold, a);
+      float tb = analysis::diskAngle(m.manifold, b);
       if (tb <= ta) tb += 2.f * std::numbers::pi_v<float>;
       const float mid = 0.5f * (ta + tb);
       // Dynamic-size, as evaluate() takes (a fixed Vector2f trips GCC 12's -Warray-bounds).
@@ -353,7 +349,7 @@ DiskFacesPicture drawDiskFaces(const analysis::PersonModel& m, int thumbPx) {
     }
   }
   for (int k = 0; k < nd; ++k) {
-    const float a = directionAngle(m.manifold, k);
+    const float a = analysis::diskAngle(m.manifold, k);
     const cv::Point2f at = pic.disk.toPixel(std::cos(a), std::sin(a));
     const cv::Rect rect = centredRect(at, thumbPx);
     cv::rectangle(img, rect - cv::Point(3, 3) + cv::Size(6, 6), directionColour(k), cv::FILLED);

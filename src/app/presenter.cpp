@@ -116,8 +116,8 @@ void Presenter::updateManifold(const analysis::ExpressionReading& reading) {
     disk_.hasPoint = true;
     disk_.point = reading.point;
     disk_.nearestDirection = reading.nearestDirection;
-    trail_.push_back(reading.point);
-    if (trail_.size() > kTrailLength) trail_.pop_front();
+    disk_.trail.push_back(reading.point);
+    if (disk_.trail.size() > kTrailLength) disk_.trail.erase(disk_.trail.begin());
     char caption[128];
     std::snprintf(caption, sizeof caption, "%s %.0f%%   error %.1f",
                   reading.nearestDirection >= 0
@@ -129,7 +129,6 @@ void Presenter::updateManifold(const analysis::ExpressionReading& reading) {
     disk_.nearestDirection = -1;
     disk_.caption = "no face";
   }
-  disk_.trail.assign(trail_.begin(), trail_.end());
 }
 
 core::Result<void> Presenter::present(const capture::Frame& frame,

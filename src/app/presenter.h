@@ -11,7 +11,6 @@
 // except inside OpenCV drawing and the encoder.
 #pragma once
 
-#include <deque>
 #include <memory>
 #include <optional>
 #include <string>
@@ -78,8 +77,7 @@ class Presenter {
   std::unique_ptr<render::AvatarRenderer> renderer_;
   std::optional<AvatarDriver> driver_;
   std::unique_ptr<render::FrameSink> video_, window_;
-  render::ManifoldWidgetState disk_;
-  std::deque<cv::Point2f> trail_;
+  render::ManifoldWidgetState disk_;  // its trail is the reading history (oldest first)
   cv::Mat avatarImage_, faceInset_, faceGrey_, view_;
   int faceRevision_ = -1;
   int64_t lastTimestampUs_ = -1;

@@ -50,9 +50,8 @@ class AvatarDriverTest : public render::testing::GlTest {
                                     p.positions[3 * v.vertex + 2]};
       for (const avatar::MorphTarget& t : p.targets)
         for (int k = 0; k < 3; ++k) local[k] += weights[t.channel] * t.positionDelta[3 * v.vertex + k];
-      std::array<float, 3> world = local;
-      for (const avatar::Node& n : model_->nodes)
-        if (n.mesh == v.mesh) world = avatar::transformPoint(n.world, local);
+      const avatar::Node* node = model_->nodeOfMesh(v.mesh);
+      const std::array<float, 3> world = node ? avatar::transformPoint(node->world, local) : local;
       const auto px = renderer_->project(world);
       face.landmarksPx[i] = {px[0], px[1]};
     }

@@ -15,7 +15,7 @@ TEST(ViewComposer, PlacesCameraAvatarWidgetAndHud) {
   ManifoldWidgetState disk;
   disk.directions = {{0, "smile"}, {3.1416f, "frown"}};
   disk.point = {0.5f, 0};
-  ViewInput in{&camera, nullptr, &avatar, &disk, {29.5, 40, "test"}, "tracking"};
+  ViewInput in{&camera, nullptr, &avatar, &disk, {29.5, 40, "test"}, "tracking", nullptr, nullptr, {}};
   cv::Mat out;
   composer.compose(in, out);
   ASSERT_EQ(out.size(), cv::Size(1280, 720));

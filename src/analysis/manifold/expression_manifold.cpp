@@ -84,6 +84,10 @@ ExpressionManifold::ExpressionManifold(SimplexFanData data) : data_(std::move(da
   }
 }
 
+float diskAngle(const SimplexFanData& fan, int k) {
+  return std::atan2(fan.embedding(1, k), fan.embedding(0, k));
+}
+
 Eigen::VectorXf ExpressionManifold::controlPoint(int s, const Eigen::VectorXd& w) const {
   const int n = data_.dimension;
   const double r = w.sum();

@@ -53,6 +53,10 @@ struct SimplexFanData {
 core::Result<SimplexFanData> buildSimplexFan(const DominantDirections& directions, int dimension,
                                              const SimplexFanOptions& options = {});
 
+// Angle on the disk (radians, counter-clockwise from +x, in (-pi, pi]) of direction k of a 2D
+// fan: where the direction's ray is drawn and where a reading of it lands.
+float diskAngle(const SimplexFanData& fan, int k);
+
 struct ManifoldProjection {
   Eigen::VectorXf point;       // control-space coordinates (2D disk, nD ball; 1D: intensity)
   float radius = 0;            // intensity = sum of direction weights, in [0, 1]

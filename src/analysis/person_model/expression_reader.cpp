@@ -11,8 +11,8 @@ ExpressionReader::ExpressionReader(std::shared_ptr<const PersonModel> model)
       aam_(model_->aam),
       manifold_(model_->manifold),
       controlMap_(model_->controlMap) {
-  const Eigen::MatrixXf& e = model_->manifold.embedding;
-  for (int i = 0; i < e.cols(); ++i) angles_.push_back(std::atan2(e(1, i), e(0, i)));
+  for (int i = 0; i < model_->manifold.embedding.cols(); ++i)
+    angles_.push_back(diskAngle(model_->manifold, i));
 }
 
 core::Result<ExpressionReader> ExpressionReader::create(std::shared_ptr<const PersonModel> model) {

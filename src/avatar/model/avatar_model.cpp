@@ -65,9 +65,14 @@ std::array<float, 3> AvatarModel::worldPosition(const VertexRef& v) const {
   const Primitive& p = meshes.at(v.mesh).primitives.at(v.primitive);
   std::array<float, 3> local = {p.positions.at(3 * v.vertex), p.positions[3 * v.vertex + 1],
                                 p.positions[3 * v.vertex + 2]};
+  const Node* node = nodeOfMesh(v.mesh);
+  return node ? transformPoint(node->world, local) : local;
+}
+
+const Node* AvatarModel::nodeOfMesh(int mesh) const {
   for (const Node& n : nodes)
-    if (n.mesh == v.mesh) return transformPoint(n.world, local);
-  return local;
+    if (n.mesh == mesh) return &n;
+  return nullptr;
 }
 
 size_t AvatarModel::vertexCount() const {

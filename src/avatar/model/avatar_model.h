@@ -112,6 +112,8 @@ struct AvatarModel {
   Bounds morphedMeshBounds() const;
   // World-space position of a vertex at rest.
   std::array<float, 3> worldPosition(const VertexRef& v) const;
+  // The first node that instances mesh `mesh` (its world transform places the mesh), or null.
+  const Node* nodeOfMesh(int mesh) const;
   size_t vertexCount() const;
 };
 

@@ -9,12 +9,6 @@
 namespace mimic::avatar {
 namespace {
 
-const Node* nodeOfMesh(const AvatarModel& model, int mesh) {
-  for (const Node& n : model.nodes)
-    if (n.mesh == mesh) return &n;
-  return nullptr;
-}
-
 // Frontal projection in image axes (x right, y down) of a model-space point.
 Eigen::Vector2d frontal(const std::array<float, 3>& p) { return {p[0], -p[1]}; }
 
@@ -38,7 +32,7 @@ core::Result<LandmarkRetargeter> LandmarkRetargeter::create(const AvatarModel& m
   for (int i = 0; i < kMarkers; ++i) {
     const VertexRef& v = model.landmarks[i];
     const Primitive& prim = model.meshes.at(v.mesh).primitives.at(v.primitive);
-    const Node* node = nodeOfMesh(model, v.mesh);
+    const Node* node = model.nodeOfMesh(v.mesh);
     const std::array<float, 3> local = {prim.positions[3 * v.vertex], prim.positions[3 * v.vertex + 1],
                                         prim.positions[3 * v.vertex + 2]};
     for (const MorphTarget& t : prim.targets) {
