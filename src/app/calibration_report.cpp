@@ -95,6 +95,20 @@ bool hasDisk(const analysis::PersonModel& m) {
 nlohmann::json describePersonModel(const analysis::PersonModel& m) {
   nlohmann::json j;
   j["source_video"] = m.sourceVideo;
+  if (m.motionDynamics.empty()) {
+    j["motion_dynamics"] = "none stored: the avatar uses the shipped defaults";
+  } else {
+    const nlohmann::json d =
+        nlohmann::json::parse(m.motionDynamics, nullptr, /*allow_exceptions=*/false);
+    if (d.is_discarded() || !d.is_object()) {
+      j["motion_dynamics"] = "stored but not valid JSON";
+    } else {
+      nlohmann::json s = {{"axes", d.contains("axes") ? d["axes"].size() : 0}};
+      if (d.contains("training") && d["training"].contains("person_adaptation"))
+        s["person_adaptation"] = d["training"]["person_adaptation"];
+      j["motion_dynamics"] = s;
+    }
+  }
   j["frames_read"] = m.framesRead;
   j["corpus_size"] = m.corpus.cols();
   j["appearance_modes"] = m.aam.appearance.numModes();

@@ -8,6 +8,7 @@
 #include "analysis/person_model/person_model.h"
 #include "app/calibration_report.h"
 #include "app/command.h"
+#include "app/person_dynamics.h"
 #include "avatar/motion/dynamics_params.h"
 
 namespace mimic::app {
@@ -15,7 +16,8 @@ namespace mimic::app {
 void registerCalibrateCommands(CLI::App& app, CommandContext& context) {
   {
     struct Args {
-      std::string video, out, report;
+      std::string video, out, report, dynamics;
+      bool noDynamics = false;
       int maxFrames = 1500;
       int64_t neutralFrame = -1;
       bool removePose = false;
@@ -51,6 +53,13 @@ void registerCalibrateCommands(CLI::App& app, CommandContext& context) {
     cmd->add_flag("--remove-pose", a->removePose,
                   "Also remove the appearance component that varies linearly with the head "
                   "pose (when the person turns their head independently of the expression)");
+    cmd->add_option("--dynamics", a->dynamics,
+                    "Motion dynamics to adapt to the person (default: the shipped "
+                    "config/dynamics_default.json)")
+        ->check(CLI::ExistingFile);
+    cmd->add_flag("--no-dynamics", a->noDynamics,
+                  "Do not store motion dynamics in the model (the avatar then moves with the "
+                  "shipped defaults, unadapted)");
     cmd->callback([&context, a] {
       const core::Config* config = context.config();
       if (!config) return;
@@ -61,9 +70,33 @@ void registerCalibrateCommands(CLI::App& app, CommandContext& context) {
       options.maxPitchDeg = a->maxPitch;
       options.removePoseComponent = a->removePose;
       options.maxFramesRead = a->maxFramesRead;
+      // The landmark track of the whole video, for the motion dynamics (thesis ch. 5).
+      avatar::LandmarkTrack track;
+      track.name = std::filesystem::path(a->video).stem().string();
+      if (!a->noDynamics)
+        options.onObservation = [&track](const analysis::FaceObservation& obs) {
+          appendObservation(track, obs);
+        };
       analysis::CalibrationStats stats;
       auto model = analysis::calibratePerson(a->video, config->tracker, options, &stats);
       if (!model) return context.fail(model.error().message);
+      if (!a->noDynamics) {
+        // The dynamics' saturation follows this person's amplitude scales
+        // (avatar/motion/person_adaptation.h). Without them the model is still usable.
+        auto dynamics = adaptDynamicsForPerson(track, a->dynamics);
+        if (!dynamics) {
+          std::fprintf(stderr, "calibrate: warning: motion dynamics not adapted: %s\n",
+                       dynamics.error().message.c_str());
+        } else {
+          model->motionDynamics = std::move(dynamics->json);
+          const nlohmann::json& r = dynamics->report;
+          std::fprintf(stderr,
+                       "calibrate: motion dynamics adapted from %s: %d transitions, amplitudes "
+                       "%.2fx the training people's, %d axes with their own scale\n",
+                       r.value("base", std::string("?")).c_str(), r.value("transitions", 0),
+                       r.value("amplitude_factor", 1.0), r.value("axes_with_own_scale", 0));
+        }
+      }
       if (auto saved = analysis::savePersonModel(*model, a->out); !saved)
         return context.fail(saved.error().message);
       std::fprintf(stderr,

@@ -26,6 +26,7 @@ struct DynamicsArgs {  // defaults from the library's option structs
   int switchLead = avatar::TransitionOptions{}.switchLead;
   bool weightPerSample = !avatar::IdentifyOptions{}.weightPerTransition;
   std::vector<double> scaleFactors = avatar::IdentifyOptions{}.scaleFactors;
+  bool sharedScales = !avatar::TrainOptions{}.personScales;
 };
 
 void addModelOptions(CLI::App* cmd, DynamicsArgs& a) {
@@ -62,6 +63,9 @@ void addModelOptions(CLI::App* cmd, DynamicsArgs& a) {
   cmd->add_flag("--weight-per-sample", a.weightPerSample,
                 "Refine on the error summed over samples (long transitions weigh more) instead of "
                 "each transition's mean squared error");
+  cmd->add_flag("--shared-scales", a.sharedScales,
+                "Normalise every recording by the same per-axis amplitude scale instead of each "
+                "person's own (see person_adaptation.h)");
   cmd->add_option("--switch-lead", a.switchLead,
                   "Command switch, in samples before the detected 5% onset of a transition")
       ->check(CLI::Range(0, 6))
@@ -82,6 +86,7 @@ avatar::TrainOptions trainOptions(const DynamicsArgs& a) {
   o.identify.weightPerTransition = !a.weightPerSample;
   o.identify.scaleFactors = a.scaleFactors;
   o.transitions.switchLead = a.switchLead;
+  o.personScales = !a.sharedScales;
   return o;
 }
 
@@ -135,6 +140,7 @@ void registerDynamicsCommands(CLI::App& app, CommandContext& context) {
     auto json = std::make_shared<bool>(false);
     auto split = std::make_shared<std::string>("auto");
     auto plots = std::make_shared<std::string>();
+    auto noAdapt = std::make_shared<bool>(false);
     CLI::App* cmd = app.add_subcommand(
         "eval-dynamics",
         "Held-out evaluation of the motion models against linear ARX, smoothstep and linear "
@@ -146,15 +152,19 @@ void registerDynamicsCommands(CLI::App& app, CommandContext& context) {
                     "the first 70% of each trace, test on the rest (default with 1 trace)")
         ->check(CLI::IsMember({"auto", "recording", "time"}))
         ->capture_default_str();
+    cmd->add_flag("--no-person-adaptation", *noAdapt,
+                  "Test every person with the training amplitude scales instead of their own "
+                  "(measured on data of that person that is not tested on)");
     cmd->add_option("--plots", *plots,
                     "Write PNG figures (step responses, noise vs amplitude, clusters, settling) "
                     "into this directory");
-    cmd->callback([&context, args, json, split, plots] {
+    cmd->callback([&context, args, json, split, plots, noAdapt] {
       std::vector<avatar::LandmarkTrack> tracks;
       if (!readTraces(args->traces, tracks, context)) return;
       avatar::EvalOptions o;
       o.train = trainOptions(*args);
       o.split = *split;
+      o.adaptToPerson = !*noAdapt;
       auto res = avatar::evaluateDynamics(tracks, o);
       if (!res) return context.fail(res.error().message);
       if (!plots->empty()) {

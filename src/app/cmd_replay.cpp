@@ -38,7 +38,8 @@ void addRunOptions(CLI::App* cmd, RunOptions& o, bool personRequired = false) {
   if (personRequired) person->required();
   cmd->add_option("--avatar", o.avatar, "glTF/GLB avatar (default: the generated head)");
   cmd->add_option("--dynamics", o.dynamics,
-                  "Motion-model parameters from `mimic train-dynamics` (default: shipped)");
+                  "Motion-model parameters from `mimic train-dynamics` (default: the person model's, "
+                  "else the shipped config/dynamics_default.json)");
   cmd->add_option("--view-size", o.viewSize, "Composed view size, e.g. --view-size 1280 720")
       ->expected(2)
       ->check(CLI::Range(64, 8192))

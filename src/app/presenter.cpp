@@ -8,20 +8,12 @@
 
 #include "avatar/model/default_head.h"
 #include "avatar/model/gltf_loader.h"
-#include "avatar/motion/dynamics_params.h"
+#include "app/person_dynamics.h"
 
 namespace mimic::app {
 namespace {
 
 constexpr size_t kTrailLength = 30;  // about a second of video
-
-core::Result<avatar::DynamicsParams> loadDynamicsOrDefault(const std::string& path) {
-  if (!path.empty()) return avatar::loadDynamics(path);
-  const std::string shipped = std::string(MIMIC_SOURCE_DIR) + "/config/dynamics_default.json";
-  if (std::filesystem::exists(shipped)) return avatar::loadDynamics(shipped);
-  spdlog::warn("{}: not found; the avatar moves with generic (not learned) dynamics", shipped);
-  return avatar::makeGenericDynamics();
-}
 
 }  // namespace
 
@@ -58,9 +50,10 @@ core::Result<std::unique_ptr<Presenter>> Presenter::create(
     } else {
       p->avatarModel_.emplace(avatar::toAvatarModel(avatar::buildDefaultHead()));
     }
-    auto dynamics = loadDynamicsOrDefault(options.dynamicsPath);
+    auto dynamics = chooseDynamics(options.dynamicsPath, reader ? &reader->model() : nullptr);
     if (!dynamics) return std::unexpected(dynamics.error());
-    auto driver = AvatarDriver::create(*p->avatarModel_, *dynamics, options.seed);
+    std::fprintf(stderr, "motion dynamics: %s\n", dynamics->source.c_str());
+    auto driver = AvatarDriver::create(*p->avatarModel_, dynamics->params, options.seed);
     if (!driver) return std::unexpected(driver.error());
     p->driver_.emplace(std::move(*driver));
     if (!p->driver_->expressionNote().empty())

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -136,7 +137,7 @@ TEST_F(PersonCalibrationTest, DamagedFilesAreRejectedWithTheirReason) {
   const std::string wrongVersion = tmpPath("version.bin");
   writeAll(wrongVersion, version);
   EXPECT_EQ(loadPersonModel(wrongVersion).error().message,
-            wrongVersion + ": unsupported person model version 7 (expected 2)");
+            wrongVersion + ": unsupported person model version 7 (expected 2 to 3)");
 
   const std::string notModel = tmpPath("notmodel.bin");
   writeAll(notModel, {'h', 'e', 'l', 'l', 'o'});
@@ -146,6 +147,38 @@ TEST_F(PersonCalibrationTest, DamagedFilesAreRejectedWithTheirReason) {
   const std::string missing = tmpPath("missing.bin");
   std::filesystem::remove(missing);
   EXPECT_EQ(loadPersonModel(missing).error().message, missing + ": no such file");
+}
+
+TEST_F(PersonCalibrationTest, MotionDynamicsRoundTripAndVersion2FilesStillLoad) {
+  ASSERT_NE(model_, nullptr);
+  PersonModel withDynamics = *model_;
+  withDynamics.motionDynamics = R"({"format":"mimic-dynamics","note":"any text"})";
+  const std::string path = tmpPath("dynamics.bin");
+  ASSERT_TRUE(savePersonModel(withDynamics, path).has_value());
+  auto loaded = loadPersonModel(path);
+  ASSERT_TRUE(loaded.has_value()) << loaded.error().message;
+  EXPECT_EQ(loaded->motionDynamics, withDynamics.motionDynamics);
+
+  // A version 2 file is a version 3 file without the trailing dynamics string (u64 length 0).
+  PersonModel without = *model_;
+  without.motionDynamics.clear();
+  const std::string v3 = tmpPath("v3.bin");
+  ASSERT_TRUE(savePersonModel(without, v3).has_value());
+  std::vector<char> bytes = readAll(v3);
+  bytes.resize(bytes.size() - 8);
+  const uint32_t version = 2;
+  const uint64_t size = bytes.size() - 24;
+  const uint32_t checksum = fnv1a32(bytes.data() + 24, size);
+  std::memcpy(bytes.data() + 8, &version, 4);
+  std::memcpy(bytes.data() + 12, &size, 8);
+  std::memcpy(bytes.data() + 20, &checksum, 4);
+  const std::string v2 = tmpPath("v2.bin");
+  writeAll(v2, bytes);
+  auto old = loadPersonModel(v2);
+  ASSERT_TRUE(old.has_value()) << old.error().message;
+  EXPECT_TRUE(old->motionDynamics.empty());
+  EXPECT_EQ(old->corpus, model_->corpus);
+  EXPECT_EQ(old->poseMean, model_->poseMean);
 }
 
 // Landmarks of the pose template rotated by yaw (about y) and pitch (about x), orthographic.

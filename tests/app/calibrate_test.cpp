@@ -10,6 +10,7 @@
 
 #include "analysis/person_model/person_model.h"
 #include "app/command.h"
+#include "app/person_dynamics.h"
 #include "run_binary.h"
 
 namespace mimic::app {
@@ -56,6 +57,36 @@ TEST(CalibrateCommandTest, CalibratesAndInspectsARecording) {
   for (std::string line; std::getline(csv, line);) ++lines;
   EXPECT_EQ(lines, model->corpus.cols() + 1) << "header + one line per corpus frame";
   EXPECT_EQ(runCli({"inspect", out, "--json"}), 0);
+
+  // The shipped motion dynamics, adapted to this person's amplitude scales, are in the model:
+  // every axis's N scales moved by exactly its amplitude-scale ratio, nothing else changed.
+  ASSERT_FALSE(model->motionDynamics.empty());
+  auto own = chooseDynamics("", &*model);
+  auto shipped = chooseDynamics(shippedDynamicsPath(), nullptr);
+  ASSERT_TRUE(own) << own.error().message;
+  ASSERT_TRUE(shipped) << shipped.error().message;
+  ASSERT_EQ(own->params.axes.size(), shipped->params.axes.size());
+  int moved = 0;
+  for (size_t a = 0; a < own->params.axes.size(); ++a) {
+    const avatar::AxisDynamics &p = own->params.axes[a], &s = shipped->params.axes[a];
+    const double ratio = p.amplitudeScale / s.amplitudeScale;
+    ASSERT_EQ(p.model.n.scales.size(), s.model.n.scales.size());
+    for (size_t i = 0; i < p.model.n.scales.size(); ++i)
+      EXPECT_NEAR(p.model.n.scales[i], ratio * s.model.n.scales[i], 1e-9 * s.model.n.scales[i]);
+    EXPECT_EQ(p.model.b, s.model.b);
+    EXPECT_EQ(p.model.n.coeffs, s.model.n.coeffs);
+    moved += std::abs(ratio - 1) > 0.05;
+  }
+  EXPECT_GT(moved, 10) << "a laughing person's scales differ from the training pool's";
+  const auto& adaptation = j["motion_dynamics"]["person_adaptation"];
+  EXPECT_GT(adaptation["transitions"].get<int>(), 50);
+  EXPECT_EQ(adaptation["base"], "dynamics_default.json");
+
+  const std::string bare = std::string(MIMIC_TEST_TMP) + "/calibrate_cli_bare.model";
+  ASSERT_EQ(runCli({"calibrate", video, "--max-frames", "120", "--no-dynamics", "--out", bare}), 0);
+  auto bareModel = analysis::loadPersonModel(bare);
+  ASSERT_TRUE(bareModel.has_value()) << bareModel.error().message;
+  EXPECT_TRUE(bareModel->motionDynamics.empty());
 }
 
 TEST(CalibrateCommandTest, MaxFramesReadsOnlyTheStartOfTheVideo) {

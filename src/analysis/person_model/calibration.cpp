@@ -122,6 +122,7 @@ core::Result<PersonModel> calibratePerson(const std::string& videoPath,
     const capture::Frame& frame = **next;
     ++stats.framesRead;
     const FaceObservation obs = (*tracker)->track(frame.bgr, frame.seq, frame.timestampUs);
+    if (options.onObservation) options.onObservation(obs);
     if (showProgress && secondsSince(lastPrint) > 0.25) {
       printProgress(stats.framesRead, expected, t0);
       lastPrint = Clock::now();

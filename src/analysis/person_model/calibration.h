@@ -23,6 +23,7 @@
 #include <functional>
 #include <string>
 
+#include "analysis/face_observation.h"
 #include "analysis/person_model/person_model.h"
 #include "core/config.h"
 #include "core/error.h"
@@ -59,6 +60,9 @@ struct CalibrationOptions {
   AamOptions aam;
   DominantDirectionOptions directions;
   bool progress = true;          // "\rcalibrate: n/N frames (ETA s)" to stderr when a tty
+  // Called with every frame's tracking result, in order (lost frames too): lets the caller keep
+  // the landmark track (calibrate adapts the motion dynamics to it) without a second pass.
+  std::function<void(const FaceObservation&)> onObservation;
 };
 
 struct HeadPose {

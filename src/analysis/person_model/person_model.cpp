@@ -185,9 +185,10 @@ void writePayload(Writer& w, const PersonModel& m) {
   w.mat(m.poseToAppearance);
   w.pod(m.poseMean.x());
   w.pod(m.poseMean.y());
+  w.str(m.motionDynamics);
 }
 
-PersonModel readPayload(Reader& r) {
+PersonModel readPayload(Reader& r, uint32_t version) {
   PersonModel m;
   m.sourceVideo = r.str("source video name");
   m.framesRead = r.pod<int32_t>("frame count");
@@ -246,6 +247,7 @@ PersonModel readPayload(Reader& r) {
   m.poseToAppearance = r.mat<Eigen::MatrixXf>("pose component");
   m.poseMean.x() = r.pod<float>("pose mean");
   m.poseMean.y() = r.pod<float>("pose mean");
+  if (version >= 3) m.motionDynamics = r.str("motion dynamics");
   if (r.ok() && r.remaining() != 0) r.fail("payload length");
   // Cross-field consistency a model user relies on.
   const int64_t na = a.appearance.numModes();
@@ -320,9 +322,10 @@ core::Result<PersonModel> loadPersonModel(const std::string& path) {
   std::memcpy(&version, file.data() + 8, 4);
   std::memcpy(&size, file.data() + 12, 8);
   std::memcpy(&checksum, file.data() + 20, 4);
-  if (version != kPersonModelVersion)
+  if (version < kOldestPersonModelVersion || version > kPersonModelVersion)
     return core::fail(path + ": unsupported person model version " + std::to_string(version) +
-                      " (expected " + std::to_string(kPersonModelVersion) + ")");
+                      " (expected " + std::to_string(kOldestPersonModelVersion) + " to " +
+                      std::to_string(kPersonModelVersion) + ")");
   const size_t have = file.size() - kHeaderSize;
   if (size > have)
     return core::fail(path + ": truncated (header says " + std::to_string(size) +
@@ -333,7 +336,7 @@ core::Result<PersonModel> loadPersonModel(const std::string& path) {
   const char* body = file.data() + kHeaderSize;
   if (fnv1a32(body, have) != checksum) return core::fail(path + ": corrupt (checksum mismatch)");
   Reader reader(body, have);
-  PersonModel model = readPayload(reader);
+  PersonModel model = readPayload(reader, version);
   if (!reader.ok()) return core::fail(path + ": corrupt (" + reader.error() + ")");
   return model;
 }

@@ -17,7 +17,8 @@
 // Load errors (exact texts):
 //   "<path>: no such file"
 //   "<path>: not a person model (bad magic)"
-//   "<path>: unsupported person model version <v> (expected <kPersonModelVersion>)"
+//   "<path>: unsupported person model version <v> (expected <oldest> to <kPersonModelVersion>)"
+// Version 2 files (no motion dynamics) still load, with motionDynamics empty.
 //   "<path>: truncated (header says <n> payload bytes, file has <m>)"
 //   "<path>: corrupt (checksum mismatch)"
 //   "<path>: corrupt (<n> bytes after the payload)"
@@ -38,7 +39,8 @@
 
 namespace mimic::analysis {
 
-inline constexpr uint32_t kPersonModelVersion = 2;  // 2: pose component
+inline constexpr uint32_t kPersonModelVersion = 3;  // 2: pose component, 3: motion dynamics
+inline constexpr uint32_t kOldestPersonModelVersion = 2;
 
 struct PersonModel {
   std::string sourceVideo;
@@ -58,6 +60,11 @@ struct PersonModel {
   // N_a x 2 (zero when not estimated) and 2.
   Eigen::MatrixXf poseToAppearance;
   Eigen::Vector2f poseMean = Eigen::Vector2f::Zero();
+  // The person's motion dynamics (thesis ch. 5): a "mimic-dynamics" JSON document (see
+  // avatar/motion/dynamics_params.h), the shipped defaults adapted to this person's amplitude
+  // scales by `mimic calibrate` (avatar/motion/person_adaptation.h). Kept as text so that the
+  // analysis module does not depend on the avatar module; empty = none (the defaults are used).
+  std::string motionDynamics;
 };
 
 core::Result<void> savePersonModel(const PersonModel& model, const std::string& path);

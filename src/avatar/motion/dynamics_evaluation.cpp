@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "avatar/motion/person_adaptation.h"
+
 namespace mimic::avatar {
 
 namespace {
@@ -157,6 +159,28 @@ core::Result<EvalResult> evaluateDynamics(std::span<const LandmarkTrack> tracks,
       allAmp.push_back(std::abs(t.amplitude()));
       allDur.push_back(t.durationSamples() / rate);
     }
+    // Per test transition: the amplitude scales of its person, from data not tested on.
+    std::vector<std::vector<double>> personScale[2];  // [half][test recording] -> per axis
+    auto inFirstHalf = [&](const Transition& t) {
+      return t.begin < static_cast<int>(test->recordings[t.recording].size()) / 2;
+    };
+    if (o.adaptToPerson) {
+      for (size_t r = 0; r < test->recordings.size(); ++r) {
+        std::vector<Transition> part[2];
+        if (split == "time") {
+          for (const Transition& t : train->transitions)
+            if (t.recording == static_cast<int>(r)) part[0].push_back(t);
+          part[1] = part[0];
+        } else {
+          for (const Transition& t : test->transitions)  // the other half's
+            if (t.recording == static_cast<int>(r)) part[inFirstHalf(t) ? 1 : 0].push_back(t);
+        }
+        for (int h = 0; h < 2; ++h)
+          personScale[h].push_back(
+              personAmplitudeScales(part[h], hamm->amplitudeScale, o.train.minScaleTransitions)
+                  .scale);
+      }
+    }
     for (const Transition& t : test->transitions) {
       EvalCase c;
       c.recording = test->recordings[t.recording].name;
@@ -167,8 +191,15 @@ core::Result<EvalResult> evaluateDynamics(std::span<const LandmarkTrack> tracks,
       // Every method starts from the same state: rest at the start value (restStart), or the
       // recorded samples before the switch.
       const StepRecord sim = toStepRecord(t, o.train.restStart);
-      const HammersteinModel* models[4] = {&hamm->models[t.axis], &arx->models[t.axis],
-                                           &hammLs->models[t.axis], &arxLs->models[t.axis]};
+      HammersteinModel person = hamm->models[t.axis], personLs = hammLs->models[t.axis];
+      if (o.adaptToPerson) {
+        const double s =
+            personScale[inFirstHalf(t) ? 0 : 1][t.recording][t.axis] / hamm->amplitudeScale[t.axis];
+        person = rescaledModel(std::move(person), s);
+        personLs = rescaledModel(std::move(personLs), s);
+      }
+      const HammersteinModel* models[4] = {&person, &arx->models[t.axis], &personLs,
+                                           &arxLs->models[t.axis]};
       const int slots[4] = {0, 1, 4, 5};
       for (int i = 0; i < 4; ++i) {
         c.prediction[slots[i]].resize(r.y.size());
@@ -237,6 +268,12 @@ core::Result<EvalResult> evaluateDynamics(std::span<const LandmarkTrack> tracks,
   j["split"] = splitText;
   j["internal_rate_hz"] = kInternalRateHz;
   j["pooling"] = poolingName(o.train.pooling);
+  j["person_adaptation"] =
+      !o.adaptToPerson ? "none: every person with the training amplitude scales"
+      : split == "time"
+          ? "amplitude scales of each test person from the training part of their recording"
+          : "amplitude scales of each test person from the other half of their recording "
+            "(amplitudes only)";
   j["start"] = o.train.restStart ? "rest at the start value" : "recorded samples before the switch";
   j["error_definition"] =
       "per transition: RMS over the samples after the command switch of (prediction - recorded) "

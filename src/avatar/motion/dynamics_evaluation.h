@@ -20,6 +20,7 @@
 // amplitude bin (|amplitude| / the axis's training amplitude scale), where amplitude-dependent
 // dynamics show, overall and per fold; hammerstein_minus: paired mean difference of the squared
 // per-transition errors against each other method, with its standard error.
+// Person adaptation: see EvalOptions::adaptToPerson.
 // Splits: "recording" = leave one recording out (train on the others, test on it, for each
 // recording); "time" = train on the first 70 % of every recording, test on the rest; "auto" =
 // recording when there are at least two recordings, else time.
@@ -40,6 +41,13 @@ struct EvalOptions {
   double testFraction = 0.3;   // for "time"
   int plotCases = 6;           // transitions kept with their predictions (largest amplitudes)
   bool distinctAxes = true;    // at most one kept transition per axis
+  // Adapt the Hammerstein models to each test person's amplitude scales (person_adaptation.h),
+  // as `mimic calibrate` does, from data of that person that is not tested on: with the
+  // "recording" split, the transitions of the other half of the test recording (those of its
+  // first half set the scales for its second half and vice versa); with the "time" split, the
+  // training part of the same recording. Only the transitions' amplitudes are used, never
+  // their timing. The linear models and the interpolations have no amplitude scale.
+  bool adaptToPerson = true;
 };
 
 inline constexpr const char* kEvalMethods[] = {

@@ -147,6 +147,8 @@ DynamicsParams parse(const json& j) {
     ad.source = o.value("source", std::string("unknown"));
     ad.trainTransitions = o.value("train_transitions", 0);
     ad.medianDurationS = o.value("median_duration_s", 0.4);
+    ad.amplitudeScale = o.value("amplitude_scale", 0.0);
+    if (!(ad.amplitudeScale >= 0)) throw BadField{path + ".amplitude_scale: must be >= 0"};
     const StabilityReport st = checkStability(ad.model, 1.0);
     if (!st.stable)
       throw BadField{path + ": model is unstable (closed-loop pole radius " +
@@ -194,7 +196,8 @@ json toJson(const DynamicsParams& p) {
                     {"cluster", a.cluster},
                     {"source", a.source},
                     {"train_transitions", a.trainTransitions},
-                    {"median_duration_s", a.medianDurationS}});
+                    {"median_duration_s", a.medianDurationS},
+                    {"amplitude_scale", a.amplitudeScale}});
   }
   j["axes"] = axes;
   json clusters = json::array();
@@ -285,6 +288,7 @@ json summarizeDynamics(const DynamicsParams& p) {
                       {"closed_loop_pole_radius", checkStability(a.model, 0.2).closedLoopRadius},
                       {"source", a.source},
                       {"train_transitions", a.trainTransitions},
+                      {"amplitude_scale_iod", a.amplitudeScale},
                       {"cluster", a.cluster}});
     }
     if (axes.size() == 2) ++two;
@@ -302,6 +306,8 @@ json summarizeDynamics(const DynamicsParams& p) {
   s["clusters"] = clusters;
   s["noise_amplitude"] = fitToJson(p.noiseFit);
   if (p.training.contains("recordings")) s["trained_on"] = p.training["recordings"];
+  if (p.training.contains("person_adaptation"))
+    s["person_adaptation"] = p.training["person_adaptation"];
   return s;
 }
 

@@ -32,6 +32,10 @@ struct AxisDynamics {
   int trainTransitions = 0;        // transitions of this axis used in training
   int cluster = 0;                 // noise cluster index
   double medianDurationS = 0.4;    // of the training transitions (interpolation baselines)
+  // The amplitude scale (iod) the model is mapped to: the N scales are the pooled normalised
+  // model's times this (dynamics_training.h). The median |amplitude| of the axis's training
+  // transitions, or the person's after adaptDynamicsToPerson; 0 = unknown (older files).
+  double amplitudeScale = 0;
 };
 
 struct NoiseCluster {

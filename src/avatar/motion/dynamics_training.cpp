@@ -5,6 +5,7 @@
 #include <map>
 
 #include "avatar/motion/ar_process.h"
+#include "avatar/motion/person_adaptation.h"
 #include "avatar/motion/variability.h"
 
 namespace mimic::avatar {
@@ -127,17 +128,27 @@ core::Result<AxisModels> fitAxisModels(const MotionData& data, const TrainOption
     out.trainTransitions.push_back(static_cast<int>(perAxis[a].size()));
   }
 
-  // Pools: absolute units for kAxis, per-axis amplitude units otherwise.
+  // Pools: absolute units for kAxis, per-axis amplitude units otherwise (each person's own
+  // with personScales).
   const bool normalise = options.pooling != ModelPooling::kAxis;
+  if (normalise && options.personScales) {
+    std::vector<std::vector<Transition>> byRecording(data.recordings.size());
+    for (const Transition& t : data.transitions) byRecording[t.recording].push_back(t);
+    for (const auto& ts : byRecording)
+      out.recordingScale.push_back(
+          personAmplitudeScales(ts, out.amplitudeScale, options.minScaleTransitions).scale);
+  }
   std::vector<StepRecord> all;
   std::vector<std::vector<StepRecord>> perRegion(kRegions);
-  for (int a = 0; a < nAxes; ++a) {
+  for (const Transition& t : data.transitions) {
+    const int a = t.axis;
     const int reg = markerRegion(data.axes.axes[a].marker);
-    for (const StepRecord& r : perAxis[a]) {
-      StepRecord x = normalise ? scaled(r, out.amplitudeScale[a]) : r;
-      if (options.pooling != ModelPooling::kGlobal) perRegion[reg].push_back(x);
-      all.push_back(std::move(x));
-    }
+    StepRecord x = toStepRecord(t, options.restStart);
+    if (normalise)
+      x = scaled(std::move(x), options.personScales ? out.recordingScale[t.recording][a]
+                                                    : out.amplitudeScale[a]);
+    if (options.pooling != ModelPooling::kGlobal) perRegion[reg].push_back(x);
+    all.push_back(std::move(x));
   }
   auto global = identifyHammerstein(all, io);
   if (!global)
@@ -177,8 +188,13 @@ VariabilityData measureVariability(const MotionData& data, const AxisModels& mod
   for (const Transition& t : data.transitions) {
     StepRecord r = toStepRecord(t, options.restStart);
     if (options.smoothBeforeInversion) r.y = smoothSignal(r.y);
+    // The model as it is for this recording's person (their own amplitude scale).
+    HammersteinModel model = models.models[t.axis];
+    if (!models.recordingScale.empty())
+      model = rescaledModel(std::move(model), models.recordingScale[t.recording][t.axis] /
+                                                  models.amplitudeScale[t.axis]);
     const CommandPerturbation p =
-        recoverCommandPerturbation(models.models[t.axis], r, options.minCommandFraction);
+        recoverCommandPerturbation(model, r, options.minCommandFraction);
     v.amplitude.push_back(std::abs(t.amplitude()));
     v.stdDelta.push_back(p.stdDelta);
     v.normalized.push_back(p.normalized);
@@ -255,6 +271,7 @@ core::Result<DynamicsParams> trainDynamics(std::span<const LandmarkTrack> tracks
     ad.trainTransitions = models->trainTransitions[a];
     ad.cluster = clusters.labels[ad.marker];
     ad.medianDurationS = models->medianDurationS[a];
+    ad.amplitudeScale = models->amplitudeScale[a];
     p.axes.push_back(std::move(ad));
   }
   for (auto& q : p.neutral) q.setZero();

@@ -47,6 +47,11 @@ struct TrainOptions {
   int minRegionTransitions = 12;  // fewer: the region uses the global model
   int minScaleTransitions = 5;    // fewer: an axis's amplitude scale is its region's (or all)
   ModelPooling pooling = ModelPooling::kGlobal;
+  // With kRegion / kGlobal: normalise each recording's trajectories by that person's own axis
+  // scales (person_adaptation.h) rather than by the axis's scale over all recordings, so that
+  // the pooled model learns dynamics relative to each person's range of motion; false: one
+  // scale per axis for everyone.
+  bool personScales = true;
   // Simulate (refine and evaluate) from rest at the start value rather than from the recorded,
   // jittered samples before the switch (see toStepRecord).
   bool restStart = true;
@@ -86,6 +91,8 @@ struct AxisModels {
   std::vector<double> medianDurationS;   // per axis (own >= minAxisTransitions, else region/all)
   std::vector<double> amplitudeScale;    // per axis: median |amplitude| (iod), own when
                                          // >= minScaleTransitions, else region/all
+  // With personScales: per recording, per axis, the scale its trajectories were divided by.
+  std::vector<std::vector<double>> recordingScale;
 };
 
 const char* poolingName(ModelPooling pooling);

@@ -1,0 +1,67 @@
+#include "app/person_dynamics.h"
+
+#include <filesystem>
+#include <spdlog/spdlog.h>
+
+#include "avatar/motion/person_adaptation.h"
+
+namespace mimic::app {
+
+std::string shippedDynamicsPath() {
+  return std::string(MIMIC_SOURCE_DIR) + "/config/dynamics_default.json";
+}
+
+namespace {
+
+core::Result<ChosenDynamics> loadFile(const std::string& path) {
+  auto p = avatar::loadDynamics(path);
+  if (!p) return std::unexpected(p.error());
+  return ChosenDynamics{std::move(*p), path};
+}
+
+}  // namespace
+
+core::Result<ChosenDynamics> chooseDynamics(const std::string& explicitPath,
+                                            const analysis::PersonModel* person) {
+  if (!explicitPath.empty()) return loadFile(explicitPath);
+  if (person && !person->motionDynamics.empty()) {
+    const std::string name = "person model (" + person->sourceVideo + ")";
+    const nlohmann::json j =
+        nlohmann::json::parse(person->motionDynamics, nullptr, /*allow_exceptions=*/false);
+    if (j.is_discarded()) return core::fail(name + ": motion dynamics are not valid JSON");
+    auto p = avatar::dynamicsFromJson(j, name + " motion dynamics");
+    if (!p) return std::unexpected(p.error());
+    return ChosenDynamics{std::move(*p), name};
+  }
+  const std::string shipped = shippedDynamicsPath();
+  if (std::filesystem::exists(shipped)) return loadFile(shipped);
+  spdlog::warn("{}: not found; the avatar moves with generic (not learned) dynamics", shipped);
+  return ChosenDynamics{avatar::makeGenericDynamics(), "generic"};
+}
+
+void appendObservation(avatar::LandmarkTrack& track, const analysis::FaceObservation& obs) {
+  if (!track.timestampsUs.empty() && obs.timestampUs <= track.timestampsUs.back()) return;
+  const bool ok = obs.status == analysis::TrackStatus::kOk;
+  avatar::Shape68 shape;
+  for (int i = 0; i < avatar::kMarkers; ++i)
+    shape[i] = ok ? Eigen::Vector2d(obs.landmarksPx[i].x, obs.landmarksPx[i].y)
+                  : Eigen::Vector2d::Zero();
+  track.timestampsUs.push_back(obs.timestampUs);
+  track.ok.push_back(ok ? 1 : 0);
+  track.landmarksPx.push_back(shape);
+}
+
+core::Result<PersonDynamics> adaptDynamicsForPerson(const avatar::LandmarkTrack& track,
+                                                    const std::string& basePath) {
+  auto base = loadFile(basePath.empty() ? shippedDynamicsPath() : basePath);
+  if (!base) return std::unexpected(base.error());
+  nlohmann::json report;
+  auto adapted =
+      avatar::adaptDynamicsToPerson(base->params, track, avatar::TrainOptions{}, &report);
+  if (!adapted) return core::fail(base->source + ": " + adapted.error().message);
+  report["base"] = std::filesystem::path(base->source).filename().string();
+  adapted->training["person_adaptation"]["base"] = report["base"];
+  return PersonDynamics{avatar::toJson(*adapted).dump(), report};
+}
+
+}  // namespace mimic::app
