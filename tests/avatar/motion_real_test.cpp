@@ -84,9 +84,9 @@ TEST_F(RealRecordings, HammersteinBeatsArxAndInterpolationsOnHeldOutTransitions)
       "held-out rms/amplitude: hammerstein %.4f arx %.4f smoothstep %.4f linear %.4f (n %d)\n", h,
       a, s, l, r["hammerstein"]["n_test"].get<int>());
   EXPECT_GE(r["hammerstein"]["n_test"].get<int>(), 100);
-  // Measured at 0.163 / 0.172 / 0.173 / 0.180 (Debian 12 dlib 19.24). Most of what is left is
-  // the unpredictable speed of each transition, not jitter (see the next test and
-  // docs/dynamics.md), so the margins are several percent, not the thesis's mocap gap.
+  // Measured at 0.162 / 0.172 / 0.173 / 0.180 (Debian 12 dlib 19.24, person scales). Most of
+  // what is left is the unpredictable speed of each transition, not jitter (see the next test
+  // and docs/dynamics.md), so the margins are several percent, not the thesis's mocap gap.
   EXPECT_LT(h, a);
   EXPECT_LT(h, s);
   EXPECT_LT(h, l);
