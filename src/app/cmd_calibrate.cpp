@@ -80,6 +80,11 @@ void registerCalibrateCommands(CLI::App& app, CommandContext& context) {
       analysis::CalibrationStats stats;
       auto model = analysis::calibratePerson(a->video, config->tracker, options, &stats);
       if (!model) return context.fail(model.error().message);
+      std::fprintf(stderr,
+                   "calibrate: %d frames read, %d tracked, %d too small, %d turned; corpus %d; "
+                   "tracking %.1f s, model %.1f s\n",
+                   stats.framesRead, stats.framesTracked, stats.framesSmall, stats.framesTurned,
+                   stats.corpusSize, stats.trackSeconds, stats.modelSeconds);
       if (!a->noDynamics) {
         // The dynamics' saturation follows this person's amplitude scales
         // (avatar/motion/person_adaptation.h). Without them the model is still usable.
@@ -99,11 +104,6 @@ void registerCalibrateCommands(CLI::App& app, CommandContext& context) {
       }
       if (auto saved = analysis::savePersonModel(*model, a->out); !saved)
         return context.fail(saved.error().message);
-      std::fprintf(stderr,
-                   "calibrate: %d frames read, %d tracked, %d too small, %d turned; corpus %d; "
-                   "tracking %.1f s, model %.1f s\n",
-                   stats.framesRead, stats.framesTracked, stats.framesSmall, stats.framesTurned,
-                   stats.corpusSize, stats.trackSeconds, stats.modelSeconds);
       if (!a->report.empty()) {
         if (auto written = writeCalibrationReport(*model, stats, a->report); !written)
           return context.fail(written.error().message);

@@ -93,6 +93,34 @@ TEST_F(RealRecordings, HammersteinBeatsArxAndInterpolationsOnHeldOutTransitions)
   EXPECT_LT(h, 0.25);
 }
 
+TEST_F(RealRecordings, OtherPeopleArePredictedBetterWithTheirOwnAmplitudeScales) {
+  // Leave one recording (person) out. Adapted: each test person's amplitude scales come from the
+  // other half of their recording (amplitudes only); unadapted: the training people's.
+  EvalOptions o;
+  o.split = "recording";
+  o.adaptToPerson = false;
+  auto plain = evaluateDynamics(tracks_, o);
+  o.adaptToPerson = true;
+  auto adapted = evaluateDynamics(tracks_, o);
+  ASSERT_TRUE(plain) << plain.error().message;
+  ASSERT_TRUE(adapted) << adapted.error().message;
+  const auto& p = plain->report;
+  const auto& a = adapted->report;
+  const double hp = p["hammerstein"]["rms_error"], ha = a["hammerstein"]["rms_error"];
+  std::printf("leave-one-out hammerstein: %.4f unadapted, %.4f adapted; arx %.4f smoothstep %.4f "
+              "linear %.4f\n",
+              hp, ha, a["arx"]["rms_error"].get<double>(), a["smoothstep"]["rms_error"].get<double>(),
+              a["linear_interp"]["rms_error"].get<double>());
+  // Measured 0.195 unadapted, 0.186 adapted, smoothstep 0.191, linear 0.197. ARX (0.183) is not
+  // beaten on these three recordings: lp_d18's laugh moves faster than the saturation predicts
+  // even on its own scale; with franck as a fourth recording the adapted model is below ARX
+  // (docs/dynamics.md), which this test does not trace (about 4 minutes of tracking).
+  EXPECT_LT(ha, hp);
+  EXPECT_LT(ha, a["smoothstep"]["rms_error"].get<double>());
+  EXPECT_LT(ha, a["linear_interp"]["rms_error"].get<double>());
+  EXPECT_EQ(a["arx"]["rms_error"].get<double>(), p["arx"]["rms_error"].get<double>());
+}
+
 TEST_F(RealRecordings, EvaluationReportsJitterFloorOracleAndAmplitudeBins) {
   EvalOptions o;
   o.split = "time";

@@ -9,12 +9,6 @@ namespace mimic::avatar {
 
 namespace {
 
-double median(std::vector<double> v) {
-  if (v.empty()) return NAN;
-  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-  return v[v.size() / 2];
-}
-
 // RMS over the samples after the switch of (pred - reference) / amplitude.
 double transitionError(const StepRecord& r, const std::vector<double>& pred,
                        const std::vector<double>& reference) {
@@ -289,7 +283,7 @@ core::Result<EvalResult> evaluateDynamics(std::span<const LandmarkTrack> tracks,
   };
   for (int m = 0; m < kEvalMethodCount; ++m) {
     j[kEvalMethods[m]] = {{"rms_error", rootMean(err[m].sq)},
-                          {"median_error", median(err[m].per)},
+                          {"median_error", medianOf(err[m].per)},
                           {"n_test", err[m].sq.size()},
                           {"rms_error_vs_smoothed", rootMean(err[m].sqSmooth)},
                           {"rms_error_by_amplitude", binsJson(err[m], false)},
@@ -298,11 +292,11 @@ core::Result<EvalResult> evaluateDynamics(std::span<const LandmarkTrack> tracks,
   j["oracle_smoothstep"] = {
       {"definition", "smoothstep with the duration fitted on each test transition itself"},
       {"rms_error", rootMean(oracle.sq)},
-      {"median_error", median(oracle.per)},
+      {"median_error", medianOf(oracle.per)},
       {"rms_error_vs_smoothed", rootMean(oracle.sqSmooth)},
       {"rms_error_by_amplitude", binsJson(oracle, false)}};
   j["jitter_floor"] = {{"rms_error", rootMean(floor.sq)},
-                       {"median_error", median(floor.per)},
+                       {"median_error", medianOf(floor.per)},
                        {"rms_error_by_amplitude", binsJson(floor, false)}};
   nlohmann::json bins = nlohmann::json::object();
   for (int i = 0; i < kBins; ++i)
@@ -349,18 +343,29 @@ core::Result<EvalResult> evaluateDynamics(std::span<const LandmarkTrack> tracks,
     if (saa > 0 && sdd > 0) r = sad / std::sqrt(saa * sdd);
   }
   j["data_duration_vs_amplitude_correlation"] = r;
-  // Keep the largest test transitions, one per axis, for plots.
+  // Keep the largest test transitions for plots: first the largest of each face region (else
+  // the jaw contour's large moves fill the figure), then the largest others, one per axis.
   std::stable_sort(cases.begin(), cases.end(), [](const EvalCase& a, const EvalCase& b) {
     return a.record.amplitude > b.record.amplitude;
   });
   std::vector<int> usedAxes;
-  for (EvalCase& c : cases) {
-    if (static_cast<int>(res.cases.size()) >= o.plotCases) break;
-    if (o.distinctAxes && std::find(usedAxes.begin(), usedAxes.end(), c.axis) != usedAxes.end())
-      continue;
-    usedAxes.push_back(c.axis);
-    res.cases.push_back(std::move(c));
+  std::vector<bool> taken(cases.size(), false);
+  bool regionUsed[5] = {};
+  for (int pass = o.distinctRegions ? 0 : 1; pass < 2; ++pass) {
+    for (size_t i = 0; i < cases.size(); ++i) {
+      if (static_cast<int>(usedAxes.size()) >= o.plotCases) break;
+      const EvalCase& c = cases[i];
+      const int region = markerRegion(c.marker);
+      if (taken[i] || (pass == 0 && regionUsed[region])) continue;
+      if (o.distinctAxes && std::find(usedAxes.begin(), usedAxes.end(), c.axis) != usedAxes.end())
+        continue;
+      regionUsed[region] = true;
+      usedAxes.push_back(c.axis);
+      taken[i] = true;
+    }
   }
+  for (size_t i = 0; i < cases.size(); ++i)
+    if (taken[i]) res.cases.push_back(std::move(cases[i]));
   return res;
 }
 

@@ -41,6 +41,7 @@ struct EvalOptions {
   double testFraction = 0.3;   // for "time"
   int plotCases = 6;           // transitions kept with their predictions (largest amplitudes)
   bool distinctAxes = true;    // at most one kept transition per axis
+  bool distinctRegions = true;  // first the largest of each face region, then the others
   // Adapt the Hammerstein models to each test person's amplitude scales (person_adaptation.h),
   // as `mimic calibrate` does, from data of that person that is not tested on: with the
   // "recording" split, the transitions of the other half of the test recording (those of its
@@ -66,7 +67,8 @@ struct EvalCase {
 
 struct EvalResult {
   nlohmann::json report;        // what eval-dynamics --json prints
-  std::vector<EvalCase> cases;  // the plotCases largest test transitions
+  std::vector<EvalCase> cases;  // plotCases large test transitions (see distinctRegions),
+                                // largest first
 };
 
 core::Result<EvalResult> evaluateDynamics(std::span<const LandmarkTrack> tracks,

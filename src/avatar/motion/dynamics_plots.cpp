@@ -95,8 +95,11 @@ cv::Mat stepResponses(const EvalResult& eval, double rate) {
             t.back(),
             lo - pad,
             hi + pad};
+    // Recording names are cut to fit above a 240 px panel (":test" suffixes dropped).
+    std::string name = c.recording.substr(0, c.recording.find(':'));
+    if (name.size() > 12) name = name.substr(0, 11) + ".";
     char title[96];
-    std::snprintf(title, sizeof title, "%s m%d  H %.2f / ARX %.2f", c.recording.c_str(), c.marker,
+    std::snprintf(title, sizeof title, "%s m%d  H %.2f / ARX %.2f", name.c_str(), c.marker,
                   c.error[0], c.error[1]);
     p.frame(title, "time (s)", "iod");
     std::vector<double> target(r.u.begin(), r.u.end());

@@ -27,12 +27,6 @@ namespace {
 
 constexpr int kRegions = 5;
 
-double medianOf(std::vector<double> v) {
-  if (v.empty()) return NAN;
-  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-  return v[v.size() / 2];
-}
-
 nlohmann::json countsJson(const TransitionCounts& c) {
   return {{"accepted", c.accepted},
           {"moves_examined", c.moves},

@@ -5,16 +5,6 @@
 
 namespace mimic::avatar {
 
-namespace {
-
-double medianOf(std::vector<double> v) {
-  if (v.empty()) return NAN;
-  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-  return v[v.size() / 2];
-}
-
-}  // namespace
-
 PersonScales personAmplitudeScales(std::span<const Transition> transitions,
                                    std::span<const double> referenceScale, int minAxisTransitions) {
   const size_t nAxes = referenceScale.size();

@@ -8,6 +8,12 @@
 
 namespace mimic::avatar {
 
+double medianOf(std::vector<double> v) {
+  if (v.empty()) return NAN;
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
 TransitionCounts& TransitionCounts::operator+=(const TransitionCounts& o) {
   moves += o.moves;
   accepted += o.accepted;

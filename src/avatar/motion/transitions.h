@@ -65,6 +65,9 @@ struct TransitionCounts {
 // detection filter; also used to strip tracker jitter before the model inversion.
 std::vector<double> smoothSignal(std::span<const double> x);
 
+// The upper median (element n/2 in sorted order) of v; NaN when v is empty.
+double medianOf(std::vector<double> v);
+
 // Finds the transitions of one signal (NaN = invalid sample). Deterministic; thread-safe.
 std::vector<Transition> extractTransitions(std::span<const double> signal, int recording, int axis,
                                            const TransitionOptions& options,
