@@ -53,13 +53,14 @@ void registerCalibrateCommands(CLI::App& app, CommandContext& context) {
     cmd->add_flag("--remove-pose", a->removePose,
                   "Also remove the appearance component that varies linearly with the head "
                   "pose (when the person turns their head independently of the expression)");
-    cmd->add_option("--dynamics", a->dynamics,
-                    "Motion dynamics to adapt to the person (default: the shipped "
-                    "config/dynamics_default.json)")
-        ->check(CLI::ExistingFile);
+    auto* dynamicsOpt = cmd->add_option("--dynamics", a->dynamics,
+                                        "Motion dynamics to adapt to the person (default: the "
+                                        "shipped config/dynamics_default.json)")
+                            ->check(CLI::ExistingFile);
     cmd->add_flag("--no-dynamics", a->noDynamics,
                   "Do not store motion dynamics in the model (the avatar then moves with the "
-                  "shipped defaults, unadapted)");
+                  "shipped defaults, unadapted)")
+        ->excludes(dynamicsOpt);
     cmd->callback([&context, a] {
       const core::Config* config = context.config();
       if (!config) return;
@@ -70,6 +71,10 @@ void registerCalibrateCommands(CLI::App& app, CommandContext& context) {
       options.maxPitchDeg = a->maxPitch;
       options.removePoseComponent = a->removePose;
       options.maxFramesRead = a->maxFramesRead;
+      // A --dynamics file that cannot be adapted fails now, not after the tracking pass.
+      if (!a->noDynamics && !a->dynamics.empty())
+        if (auto ok = checkAdaptableDynamics(a->dynamics); !ok)
+          return context.fail(ok.error().message);
       // The landmark track of the whole video, for the motion dynamics (thesis ch. 5).
       avatar::LandmarkTrack track;
       track.name = std::filesystem::path(a->video).stem().string();
@@ -90,14 +95,16 @@ void registerCalibrateCommands(CLI::App& app, CommandContext& context) {
         // (avatar/motion/person_adaptation.h). Without them the model is still usable.
         auto dynamics = adaptDynamicsForPerson(track, a->dynamics);
         if (!dynamics) {
-          std::fprintf(stderr, "calibrate: warning: motion dynamics not adapted: %s\n",
+          std::fprintf(stderr,
+                       "calibrate: warning: no motion dynamics stored (the avatar will use the "
+                       "shipped defaults): %s\n",
                        dynamics.error().message.c_str());
         } else {
           model->motionDynamics = std::move(dynamics->json);
           const nlohmann::json& r = dynamics->report;
           std::fprintf(stderr,
                        "calibrate: motion dynamics adapted from %s: %d transitions, amplitudes "
-                       "%.2fx the training people's, %d axes with their own scale\n",
+                       "%.2fx its reference scales, %d axes with their own scale\n",
                        r.value("base", std::string("?")).c_str(), r.value("transitions", 0),
                        r.value("amplitude_factor", 1.0), r.value("axes_with_own_scale", 0));
         }

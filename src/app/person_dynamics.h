@@ -37,6 +37,10 @@ struct PersonDynamics {
 // The dynamics at basePath (empty: the shipped defaults) adapted to the person's amplitude
 // scales measured on their calibration track. Fails when the base file is unusable or carries
 // no amplitude scales, or when the track has too few tracked frames.
+// Whether the dynamics at path (empty: the shipped ones) can be adapted: readable, valid, with
+// amplitude scales. calibrate checks this before its long tracking pass.
+core::Result<void> checkAdaptableDynamics(const std::string& path);
+
 core::Result<PersonDynamics> adaptDynamicsForPerson(const avatar::LandmarkTrack& track,
                                                     const std::string& basePath);
 

@@ -2,13 +2,17 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <string>
 
+#include "analysis/face_tracker.h"
 #include "analysis/person_model/person_model.h"
+#include "avatar/motion/dynamics_training.h"
+#include "capture/video_file_source.h"
 #include "app/command.h"
 #include "app/person_dynamics.h"
 #include "run_binary.h"
@@ -78,6 +82,47 @@ TEST(CalibrateCommandTest, CalibratesAndInspectsARecording) {
     moved += std::abs(ratio - 1) > 0.05;
   }
   EXPECT_GT(moved, 10) << "a laughing person's scales differ from the training pool's";
+
+  // The person's scales, measured here by another route: track the video again, project on the
+  // shipped axes, and take each axis's median |amplitude| by sorting. Axes with 5 or more
+  // transitions must carry exactly that scale.
+  auto source = capture::VideoFileSource::open(video, capture::Pacing::kFast);
+  auto tracker = analysis::FaceTracker::create(core::TrackerConfig{});
+  ASSERT_TRUE(source && tracker);
+  avatar::LandmarkTrack track;
+  track.name = "check";
+  for (;;) {
+    auto next = (*source)->next();
+    ASSERT_TRUE(next) << next.error().message;
+    if (!next->has_value()) break;
+    const capture::Frame& f = **next;
+    const analysis::FaceObservation obs = (*tracker)->track(f.bgr, f.seq, f.timestampUs);
+    avatar::Shape68 s;
+    for (int i = 0; i < avatar::kMarkers; ++i)
+      s[i] = obs.status == analysis::TrackStatus::kOk
+                 ? Eigen::Vector2d(obs.landmarksPx[i].x, obs.landmarksPx[i].y)
+                 : Eigen::Vector2d::Zero();
+    track.timestampsUs.push_back(f.timestampUs);
+    track.ok.push_back(obs.status == analysis::TrackStatus::kOk);
+    track.landmarksPx.push_back(s);
+  }
+  const avatar::MarkerAxes axes = shipped->params.markerAxes();
+  auto data = avatar::prepareMotionData(std::span<const avatar::LandmarkTrack>(&track, 1),
+                                        avatar::TrainOptions{}, &axes);
+  ASSERT_TRUE(data) << data.error().message;
+  std::vector<std::vector<double>> amps(axes.size());
+  for (const avatar::Transition& t : data->transitions)
+    amps[t.axis].push_back(std::abs(t.amplitude()));
+  int checked = 0;
+  for (size_t a = 0; a < amps.size(); ++a) {
+    if (amps[a].size() < 5) continue;
+    std::sort(amps[a].begin(), amps[a].end());
+    EXPECT_NEAR(own->params.axes[a].amplitudeScale, amps[a][amps[a].size() / 2], 1e-12) << a;
+    ++checked;
+  }
+  EXPECT_GE(checked, 10);
+  EXPECT_EQ(j["motion_dynamics"]["person_adaptation"]["transitions"].get<int>(),
+            static_cast<int>(data->transitions.size()));
   const auto& adaptation = j["motion_dynamics"]["person_adaptation"];
   EXPECT_GT(adaptation["transitions"].get<int>(), 50);
   EXPECT_EQ(adaptation["base"], "dynamics_default.json");

@@ -136,7 +136,16 @@ TEST(PersonAdaptation, CalibrationTrackMovesTheSaturationToThePersonsScale) {
   for (AxisDynamics& a : old.axes) a.amplitudeScale = 0;
   auto refused = adaptDynamicsToPerson(old, wide, o);
   ASSERT_FALSE(refused);
-  EXPECT_NE(refused.error().message.find("no amplitude scales"), std::string::npos);
+  EXPECT_NE(refused.error().message.find("has no amplitude scale"), std::string::npos);
+
+  // A person who never moves gives no scales to measure: refused, naming the track.
+  LandmarkTrack still = wide;
+  still.name = "still";
+  for (Shape68& s : still.landmarksPx) s = wide.landmarksPx.front();
+  auto none = adaptDynamicsToPerson(*trained, still, o);
+  ASSERT_FALSE(none);
+  EXPECT_EQ(none.error().message.rfind("still: only 0 transitions found", 0), 0u)
+      << none.error().message;
 }
 
 TEST(PersonAdaptation, HeldOutPersonIsPredictedBetterWithTheirOwnScale) {
@@ -167,6 +176,66 @@ TEST(PersonAdaptation, HeldOutPersonIsPredictedBetterWithTheirOwnScale) {
   EXPECT_DOUBLE_EQ(a["smoothstep"]["rms_error"].get<double>(),
                    p["smoothstep"]["rms_error"].get<double>());
   EXPECT_NE(a["person_adaptation"].get<std::string>().find("other half"), std::string::npos);
+}
+
+// b after a, as one recording (b's timestamps shifted to follow a's).
+LandmarkTrack concatenated(const LandmarkTrack& a, const LandmarkTrack& b, const std::string& name) {
+  LandmarkTrack t = a;
+  t.name = name;
+  const int64_t shift = a.timestampsUs.back() + 40'000 - b.timestampsUs.front();
+  for (size_t i = 0; i < b.size(); ++i) {
+    t.timestampsUs.push_back(b.timestampsUs[i] + shift);
+    t.ok.push_back(b.ok[i]);
+    t.landmarksPx.push_back(b.landmarksPx[i]);
+  }
+  return t;
+}
+
+TEST(PersonAdaptation, EachHalfOfAHeldOutRecordingIsScaledByTheOtherHalf) {
+  // The test person moves like the training person in the first half of their recording and
+  // 2.5x as far in the second. Their first half's transitions must be scaled by what the second
+  // half measures, and the second half's by the first: never by their own half.
+  const std::vector<LandmarkTrack> people = {
+      personTrack("train", 1.0, 3),
+      concatenated(personTrack("calm", 1.0, 5), personTrack("broad", 2.5, 6), "test")};
+  EvalOptions o;
+  o.split = "recording";
+  auto res = evaluateDynamics(people, o);
+  ASSERT_TRUE(res) << res.error().message;
+  const nlohmann::json* fold = nullptr;
+  for (const auto& f : res->report["folds"])
+    if (f["test"] == "test") fold = &f;
+  ASSERT_NE(fold, nullptr);
+  const auto& a = (*fold)["person_adaptation"].at(0);
+  EXPECT_EQ(a["recording"], "test");
+  EXPECT_GE(a["first_half_tests"]["from_transitions"].get<int>(), 10);
+  EXPECT_GE(a["second_half_tests"]["from_transitions"].get<int>(), 10);
+  EXPECT_NEAR(a["first_half_tests"]["amplitude_factor"].get<double>(), 2.5, 0.5);
+  EXPECT_NEAR(a["second_half_tests"]["amplitude_factor"].get<double>(), 1.0, 0.2);
+}
+
+TEST(PersonAdaptation, TimeSplitScalesEachPersonByTheTrainingPartOfTheirRecording) {
+  // Same seed: the same step draws, so the two people's amplitudes differ by exactly 2.5x.
+  const std::vector<LandmarkTrack> people = {personTrack("small", 1.0, 3),
+                                             personTrack("wide", 2.5, 3)};
+  EvalOptions o;
+  o.split = "time";
+  o.adaptToPerson = false;
+  auto plain = evaluateDynamics(people, o);
+  o.adaptToPerson = true;
+  auto adapted = evaluateDynamics(people, o);
+  ASSERT_TRUE(plain) << plain.error().message;
+  ASSERT_TRUE(adapted) << adapted.error().message;
+  const auto& per = adapted->report["folds"].at(0)["person_adaptation"];
+  ASSERT_EQ(per.size(), 2u);
+  EXPECT_EQ(per[0]["recording"], "small:test");
+  // Against the pooled reference, the wide person's factor is 2.5x the small one's.
+  EXPECT_NEAR(per[1]["amplitude_factor"].get<double>() / per[0]["amplitude_factor"].get<double>(),
+              2.5, 0.25);
+  EXPECT_LT(adapted->report["hammerstein"]["rms_error"].get<double>(),
+            0.8 * plain->report["hammerstein"]["rms_error"].get<double>());
+  EXPECT_NE(adapted->report["person_adaptation"].get<std::string>().find("training part"),
+            std::string::npos);
 }
 
 }  // namespace

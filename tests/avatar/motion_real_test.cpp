@@ -111,7 +111,7 @@ TEST_F(RealRecordings, OtherPeopleArePredictedBetterWithTheirOwnAmplitudeScales)
               "linear %.4f\n",
               hp, ha, a["arx"]["rms_error"].get<double>(), a["smoothstep"]["rms_error"].get<double>(),
               a["linear_interp"]["rms_error"].get<double>());
-  // Measured 0.195 unadapted, 0.186 adapted, smoothstep 0.191, linear 0.197. ARX (0.183) is not
+  // Measured 0.195 unadapted, 0.189 adapted, smoothstep 0.191, linear 0.197. ARX (0.183) is not
   // beaten on these three recordings: lp_d18's laugh moves faster than the saturation predicts
   // even on its own scale; with franck as a fourth recording the adapted model is below ARX
   // (docs/dynamics.md), which this test does not trace (about 4 minutes of tracking).

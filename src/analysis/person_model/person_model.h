@@ -18,11 +18,11 @@
 //   "<path>: no such file"
 //   "<path>: not a person model (bad magic)"
 //   "<path>: unsupported person model version <v> (expected <oldest> to <kPersonModelVersion>)"
-// Version 2 files (no motion dynamics) still load, with motionDynamics empty.
 //   "<path>: truncated (header says <n> payload bytes, file has <m>)"
 //   "<path>: corrupt (checksum mismatch)"
 //   "<path>: corrupt (<n> bytes after the payload)"
 //   "<path>: corrupt (<what> out of range)"
+// Version 2 files (no motion dynamics) still load, with motionDynamics empty.
 #pragma once
 
 #include <Eigen/Core>

@@ -153,28 +153,62 @@ core::Result<EvalResult> evaluateDynamics(std::span<const LandmarkTrack> tracks,
       allAmp.push_back(std::abs(t.amplitude()));
       allDur.push_back(t.durationSamples() / rate);
     }
-    // Per test transition: the amplitude scales of its person, from data not tested on.
-    std::vector<std::vector<double>> personScale[2];  // [half][test recording] -> per axis
-    auto inFirstHalf = [&](const Transition& t) {
-      return t.begin < static_cast<int>(test->recordings[t.recording].size()) / 2;
+    // Per test transition: the amplitude scales of its person, from data not tested on (see
+    // EvalOptions::adaptToPerson). Recording split: a transition starting in the first half of
+    // its recording gets the scales of the transitions lying wholly in the second half (and, if
+    // its own window runs past the middle, starting after that window); one starting in the
+    // second half gets those of the transitions lying wholly in the first half. Time split: the
+    // training part of the same recording, for every test transition.
+    const size_t nRec = test->recordings.size();
+    auto middle = [&](const Transition& t) {
+      return static_cast<int>(test->recordings[t.recording].size()) / 2;
     };
+    auto windowEnd = [](const Transition& t) { return t.begin + static_cast<int>(t.y.size()); };
+    std::vector<std::vector<Transition>> firstPart(nRec), secondPart(nRec);
+    std::vector<PersonScales> forFirst(nRec), forSecond(nRec);  // scales the halves' tests use
+    auto scalesOf = [&](std::span<const Transition> ts) {
+      return personAmplitudeScales(ts, hamm->amplitudeScale, o.train.minScaleTransitions);
+    };
+    nlohmann::json adaptationReport = nlohmann::json::array();
     if (o.adaptToPerson) {
-      for (size_t r = 0; r < test->recordings.size(); ++r) {
-        std::vector<Transition> part[2];
-        if (split == "time") {
-          for (const Transition& t : train->transitions)
-            if (t.recording == static_cast<int>(r)) part[0].push_back(t);
-          part[1] = part[0];
-        } else {
-          for (const Transition& t : test->transitions)  // the other half's
-            if (t.recording == static_cast<int>(r)) part[inFirstHalf(t) ? 1 : 0].push_back(t);
+      if (split == "time") {
+        for (const Transition& t : train->transitions) firstPart[t.recording].push_back(t);
+      } else {
+        for (const Transition& t : test->transitions) {
+          if (windowEnd(t) <= middle(t)) firstPart[t.recording].push_back(t);
+          if (t.begin >= middle(t)) secondPart[t.recording].push_back(t);
         }
-        for (int h = 0; h < 2; ++h)
-          personScale[h].push_back(
-              personAmplitudeScales(part[h], hamm->amplitudeScale, o.train.minScaleTransitions)
-                  .scale);
+      }
+      for (size_t r = 0; r < nRec; ++r) {
+        if (split == "time") {
+          forFirst[r] = forSecond[r] = scalesOf(firstPart[r]);
+          adaptationReport.push_back({{"recording", test->recordings[r].name},
+                                      {"from_transitions", forFirst[r].transitions},
+                                      {"amplitude_factor", forFirst[r].factor}});
+        } else {
+          forFirst[r] = scalesOf(secondPart[r]);
+          forSecond[r] = scalesOf(firstPart[r]);
+          adaptationReport.push_back(
+              {{"recording", test->recordings[r].name},
+               {"first_half_tests", {{"from_transitions", forFirst[r].transitions},
+                                     {"amplitude_factor", forFirst[r].factor}}},
+               {"second_half_tests", {{"from_transitions", forSecond[r].transitions},
+                                      {"amplitude_factor", forSecond[r].factor}}}});
+        }
       }
     }
+    // The person's scale of t's axis.
+    auto personScaleOf = [&](const Transition& t) {
+      const int r = t.recording;
+      if (split == "time" || t.begin >= middle(t)) {
+        return split == "time" ? forFirst[r].scale[t.axis] : forSecond[r].scale[t.axis];
+      }
+      if (windowEnd(t) <= middle(t)) return forFirst[r].scale[t.axis];
+      std::vector<Transition> later;  // across the middle: only what starts after its window
+      for (const Transition& x : secondPart[r])
+        if (x.begin >= windowEnd(t)) later.push_back(x);
+      return scalesOf(later).scale[t.axis];
+    };
     for (const Transition& t : test->transitions) {
       EvalCase c;
       c.recording = test->recordings[t.recording].name;
@@ -187,8 +221,7 @@ core::Result<EvalResult> evaluateDynamics(std::span<const LandmarkTrack> tracks,
       const StepRecord sim = toStepRecord(t, o.train.restStart);
       HammersteinModel person = hamm->models[t.axis], personLs = hammLs->models[t.axis];
       if (o.adaptToPerson) {
-        const double s =
-            personScale[inFirstHalf(t) ? 0 : 1][t.recording][t.axis] / hamm->amplitudeScale[t.axis];
+        const double s = personScaleOf(t) / hamm->amplitudeScale[t.axis];
         person = rescaledModel(std::move(person), s);
         personLs = rescaledModel(std::move(personLs), s);
       }
@@ -254,6 +287,7 @@ core::Result<EvalResult> evaluateDynamics(std::span<const LandmarkTrack> tracks,
       foldBins[kBinNames[b]] = e;
     }
     fr["rms_error_by_amplitude"] = foldBins;
+    if (o.adaptToPerson) fr["person_adaptation"] = adaptationReport;
     foldReports.push_back(fr);
   }
 

@@ -39,15 +39,18 @@ struct EvalOptions {
   TrainOptions train;
   std::string split = "auto";  // "recording", "time" or "auto"
   double testFraction = 0.3;   // for "time"
-  int plotCases = 6;           // transitions kept with their predictions (largest amplitudes)
+  int plotCases = 6;           // transitions kept with their predictions (see distinctRegions)
   bool distinctAxes = true;    // at most one kept transition per axis
   bool distinctRegions = true;  // first the largest of each face region, then the others
   // Adapt the Hammerstein models to each test person's amplitude scales (person_adaptation.h),
   // as `mimic calibrate` does, from data of that person that is not tested on: with the
-  // "recording" split, the transitions of the other half of the test recording (those of its
-  // first half set the scales for its second half and vice versa); with the "time" split, the
-  // training part of the same recording. Only the transitions' amplitudes are used, never
-  // their timing. The linear models and the interpolations have no amplitude scale.
+  // "recording" split, the transitions lying wholly in the other half of the test recording
+  // (those of its first half set the scales for its second half and vice versa; a transition
+  // whose window crosses the middle sets none, and is scaled only by transitions starting
+  // after its window); with the "time" split, the training part of the same recording. Only
+  // the transitions' amplitudes are used, never their timing. The linear models and the
+  // interpolations have no amplitude scale. Each fold reports the factors it used
+  // (folds[].person_adaptation).
   bool adaptToPerson = true;
 };
 

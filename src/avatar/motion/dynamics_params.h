@@ -32,9 +32,11 @@ struct AxisDynamics {
   int trainTransitions = 0;        // transitions of this axis used in training
   int cluster = 0;                 // noise cluster index
   double medianDurationS = 0.4;    // of the training transitions (interpolation baselines)
-  // The amplitude scale (iod) the model is mapped to: the N scales are the pooled normalised
-  // model's times this (dynamics_training.h). The median |amplitude| of the axis's training
-  // transitions, or the person's after adaptDynamicsToPerson; 0 = unknown (older files).
+  // The axis's typical amplitude (iod) the model is set for: the median |amplitude| of its
+  // training transitions, or the person's after adaptDynamicsToPerson (person_adaptation.h);
+  // 0 = unknown (older files). With the pooled trainings (region, global) the N scales are the
+  // normalised model's times this; with --pooling axis the model is in absolute units and this
+  // is only the reference for adaptation.
   double amplitudeScale = 0;
 };
 

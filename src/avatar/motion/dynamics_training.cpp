@@ -295,6 +295,8 @@ core::Result<DynamicsParams> trainDynamics(std::span<const LandmarkTrack> tracks
                 {"markers_with_two_axes", two},
                 {"model_sources", sources},
                 {"pooling", poolingName(options.pooling)},
+                {"person_scales", options.personScales &&
+                                      options.pooling != ModelPooling::kAxis},
                 {"rest_start", options.restStart},
                 {"orders", {{"p", options.identify.p}, {"q", options.identify.q}}},
                 {"n_scale_factors", options.identify.scaleFactors},

@@ -43,17 +43,22 @@ PersonScales personAmplitudeScales(std::span<const Transition> transitions,
                                    std::span<const double> referenceScale,
                                    int minAxisTransitions = 5);
 
+// Fails, naming the first axis without one, unless every axis has an amplitude scale.
+core::Result<void> checkAmplitudeScales(const DynamicsParams& params);
+
 // The models rescaled from their current amplitude scale (AxisDynamics::amplitudeScale) to the
 // person's: model' = rescaledModel(model, personScale / amplitudeScale). Everything else (axes,
-// ARX part, noise) is unchanged. Fails when params carry no amplitude scales (files written
-// before they were stored: retrain with train-dynamics) or when the track is too short to align.
+// ARX part, noise) is unchanged. Errors: "axes[i] (marker m) has no amplitude scale ..." (files
+// written before they were stored: retrain with train-dynamics); "<track>: <why it cannot be
+// aligned>"; "<track>: only n transitions found (need at least minScaleTransitions ...)".
 // report (optional) receives what was measured.
 core::Result<DynamicsParams> adaptDynamicsToPerson(const DynamicsParams& params,
                                                    const LandmarkTrack& track,
                                                    const TrainOptions& options,
                                                    nlohmann::json* report = nullptr);
 
-// The same from measured scales (for tests and the evaluation).
+// The same from measured scales (for tests and the evaluation). Axes whose scale is unknown (0)
+// or unchanged are left as they are; the others get "/person" appended to their source.
 DynamicsParams rescaledDynamics(const DynamicsParams& params, const PersonScales& person);
 
 }  // namespace mimic::avatar
