@@ -11,6 +11,7 @@
 
 #include "avatar/motion/dynamics_evaluation.h"
 #include "avatar/motion/motion_rng.h"
+#include "motion_eval_pair.h"
 #include "motion_synthetic.h"
 
 namespace mimic::avatar {
@@ -153,16 +154,10 @@ TEST(PersonAdaptation, HeldOutPersonIsPredictedBetterWithTheirOwnScale) {
   // training person's scales and once adapted (from the other half of the test recording).
   const std::vector<LandmarkTrack> people = {personTrack("small", 1.0, 3),
                                              personTrack("wide", 2.5, 4)};
-  EvalOptions o;
-  o.split = "recording";
-  o.adaptToPerson = false;
-  auto plain = evaluateDynamics(people, o);
-  o.adaptToPerson = true;
-  auto adapted = evaluateDynamics(people, o);
-  ASSERT_TRUE(plain) << plain.error().message;
-  ASSERT_TRUE(adapted) << adapted.error().message;
-  const auto& p = plain->report;
-  const auto& a = adapted->report;
+  const auto both = testing::evaluatePlainAndAdapted(people, "recording");
+  ASSERT_TRUE(both);
+  const auto& p = both->plain;
+  const auto& a = both->adapted;
   ASSERT_GE(a["hammerstein"]["n_test"].get<int>(), 60);
   const double hPlain = p["hammerstein"]["rms_error"], hAdapted = a["hammerstein"]["rms_error"];
   std::printf("held-out person: hammerstein %.4f unadapted, %.4f adapted; arx %.4f\n", hPlain,
@@ -218,23 +213,17 @@ TEST(PersonAdaptation, TimeSplitScalesEachPersonByTheTrainingPartOfTheirRecordin
   // Same seed: the same step draws, so the two people's amplitudes differ by exactly 2.5x.
   const std::vector<LandmarkTrack> people = {personTrack("small", 1.0, 3),
                                              personTrack("wide", 2.5, 3)};
-  EvalOptions o;
-  o.split = "time";
-  o.adaptToPerson = false;
-  auto plain = evaluateDynamics(people, o);
-  o.adaptToPerson = true;
-  auto adapted = evaluateDynamics(people, o);
-  ASSERT_TRUE(plain) << plain.error().message;
-  ASSERT_TRUE(adapted) << adapted.error().message;
-  const auto& per = adapted->report["folds"].at(0)["person_adaptation"];
+  const auto both = testing::evaluatePlainAndAdapted(people, "time");
+  ASSERT_TRUE(both);
+  const auto& per = both->adapted["folds"].at(0)["person_adaptation"];
   ASSERT_EQ(per.size(), 2u);
   EXPECT_EQ(per[0]["recording"], "small:test");
   // Against the pooled reference, the wide person's factor is 2.5x the small one's.
   EXPECT_NEAR(per[1]["amplitude_factor"].get<double>() / per[0]["amplitude_factor"].get<double>(),
               2.5, 0.25);
-  EXPECT_LT(adapted->report["hammerstein"]["rms_error"].get<double>(),
-            0.8 * plain->report["hammerstein"]["rms_error"].get<double>());
-  EXPECT_NE(adapted->report["person_adaptation"].get<std::string>().find("training part"),
+  EXPECT_LT(both->adapted["hammerstein"]["rms_error"].get<double>(),
+            0.8 * both->plain["hammerstein"]["rms_error"].get<double>());
+  EXPECT_NE(both->adapted["person_adaptation"].get<std::string>().find("training part"),
             std::string::npos);
 }
 

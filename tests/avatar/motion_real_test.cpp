@@ -10,6 +10,7 @@
 
 #include "avatar/motion/dynamics_evaluation.h"
 #include "avatar/motion/motion_models.h"
+#include "motion_eval_pair.h"
 
 namespace mimic::avatar {
 namespace {
@@ -96,16 +97,10 @@ TEST_F(RealRecordings, HammersteinBeatsArxAndInterpolationsOnHeldOutTransitions)
 TEST_F(RealRecordings, OtherPeopleArePredictedBetterWithTheirOwnAmplitudeScales) {
   // Leave one recording (person) out. Adapted: each test person's amplitude scales come from the
   // other half of their recording (amplitudes only); unadapted: the training people's.
-  EvalOptions o;
-  o.split = "recording";
-  o.adaptToPerson = false;
-  auto plain = evaluateDynamics(tracks_, o);
-  o.adaptToPerson = true;
-  auto adapted = evaluateDynamics(tracks_, o);
-  ASSERT_TRUE(plain) << plain.error().message;
-  ASSERT_TRUE(adapted) << adapted.error().message;
-  const auto& p = plain->report;
-  const auto& a = adapted->report;
+  const auto both = testing::evaluatePlainAndAdapted(tracks_, "recording");
+  ASSERT_TRUE(both);
+  const auto& p = both->plain;
+  const auto& a = both->adapted;
   const double hp = p["hammerstein"]["rms_error"], ha = a["hammerstein"]["rms_error"];
   std::printf("leave-one-out hammerstein: %.4f unadapted, %.4f adapted; arx %.4f smoothstep %.4f "
               "linear %.4f\n",
