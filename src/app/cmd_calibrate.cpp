@@ -71,10 +71,13 @@ void registerCalibrateCommands(CLI::App& app, CommandContext& context) {
       options.maxPitchDeg = a->maxPitch;
       options.removePoseComponent = a->removePose;
       options.maxFramesRead = a->maxFramesRead;
-      // A --dynamics file that cannot be adapted fails now, not after the tracking pass.
-      if (!a->noDynamics && !a->dynamics.empty())
-        if (auto ok = checkAdaptableDynamics(a->dynamics); !ok)
-          return context.fail(ok.error().message);
+      // The dynamics to adapt, loaded before the tracking pass: a --dynamics file that cannot be
+      // adapted fails now; unusable shipped defaults only mean no dynamics are stored.
+      core::Result<ChosenDynamics> base = core::fail("not requested");
+      if (!a->noDynamics) {
+        base = loadAdaptableDynamics(a->dynamics);
+        if (!base && !a->dynamics.empty()) return context.fail(base.error().message);
+      }
       // The landmark track of the whole video, for the motion dynamics (thesis ch. 5).
       avatar::LandmarkTrack track;
       track.name = std::filesystem::path(a->video).stem().string();
@@ -93,7 +96,8 @@ void registerCalibrateCommands(CLI::App& app, CommandContext& context) {
       if (!a->noDynamics) {
         // The dynamics' saturation follows this person's amplitude scales
         // (avatar/motion/person_adaptation.h). Without them the model is still usable.
-        auto dynamics = adaptDynamicsForPerson(track, a->dynamics);
+        core::Result<PersonDynamics> dynamics =
+            base ? adaptDynamicsForPerson(track, *base) : std::unexpected(base.error());
         if (!dynamics) {
           std::fprintf(stderr,
                        "calibrate: warning: no motion dynamics stored (the avatar will use the "

@@ -51,25 +51,23 @@ void appendObservation(avatar::LandmarkTrack& track, const analysis::FaceObserva
   track.landmarksPx.push_back(shape);
 }
 
-core::Result<void> checkAdaptableDynamics(const std::string& path) {
+core::Result<ChosenDynamics> loadAdaptableDynamics(const std::string& path) {
   auto base = loadFile(path.empty() ? shippedDynamicsPath() : path);
   if (!base) return std::unexpected(base.error());
   if (auto ok = avatar::checkAmplitudeScales(base->params); !ok)
     return core::fail(base->source + ": " + ok.error().message);
-  return {};
+  return base;
 }
 
 core::Result<PersonDynamics> adaptDynamicsForPerson(const avatar::LandmarkTrack& track,
-                                                    const std::string& basePath) {
-  auto base = loadFile(basePath.empty() ? shippedDynamicsPath() : basePath);
-  if (!base) return std::unexpected(base.error());
+                                                    const ChosenDynamics& base) {
   nlohmann::json report;
   auto adapted =
-      avatar::adaptDynamicsToPerson(base->params, track, avatar::TrainOptions{}, &report);
+      avatar::adaptDynamicsToPerson(base.params, track, avatar::TrainOptions{}, &report);
   if (!adapted)
-    return core::fail("cannot adapt " + base->source + " to " + track.name + ": " +
+    return core::fail("cannot adapt " + base.source + " to " + track.name + ": " +
                       adapted.error().message);
-  report["base"] = std::filesystem::path(base->source).filename().string();
+  report["base"] = std::filesystem::path(base.source).filename().string();
   adapted->training["person_adaptation"]["base"] = report["base"];
   return PersonDynamics{avatar::toJson(*adapted).dump(), report};
 }

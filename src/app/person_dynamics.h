@@ -34,14 +34,13 @@ struct PersonDynamics {
   nlohmann::json report;    // what was measured (person_adaptation)
 };
 
-// The dynamics at basePath (empty: the shipped defaults) adapted to the person's amplitude
-// scales measured on their calibration track. Fails when the base file is unusable or carries
-// no amplitude scales, or when the track has too few tracked frames.
-// Whether the dynamics at path (empty: the shipped ones) can be adapted: readable, valid, with
-// amplitude scales. calibrate checks this before its long tracking pass.
-core::Result<void> checkAdaptableDynamics(const std::string& path);
+// The dynamics at path (empty: the shipped ones), if they can be adapted: readable, valid, with
+// amplitude scales (errors name the file). calibrate loads them before its long tracking pass.
+core::Result<ChosenDynamics> loadAdaptableDynamics(const std::string& path);
 
+// base adapted to the person's amplitude scales measured on their calibration track. Fails when
+// the track cannot be aligned or has too few transitions.
 core::Result<PersonDynamics> adaptDynamicsForPerson(const avatar::LandmarkTrack& track,
-                                                    const std::string& basePath);
+                                                    const ChosenDynamics& base);
 
 }  // namespace mimic::app

@@ -200,9 +200,7 @@ core::Result<EvalResult> evaluateDynamics(std::span<const LandmarkTrack> tracks,
     // The person's scale of t's axis.
     auto personScaleOf = [&](const Transition& t) {
       const int r = t.recording;
-      if (split == "time" || t.begin >= middle(t)) {
-        return split == "time" ? forFirst[r].scale[t.axis] : forSecond[r].scale[t.axis];
-      }
+      if (split == "time" || t.begin >= middle(t)) return forSecond[r].scale[t.axis];
       if (windowEnd(t) <= middle(t)) return forFirst[r].scale[t.axis];
       std::vector<Transition> later;  // across the middle: only what starts after its window
       for (const Transition& x : secondPart[r])
