@@ -20,8 +20,6 @@
 namespace mimic::analysis {
 namespace {
 
-using Landmarks = std::array<cv::Point2f, kNumLandmarks>;
-
 // Points that anchor the carried-over box: jaw, brows, nose, eyes. The mouth is left out
 // because it moves most with expression while the detector's box hardly does. Chosen by
 // simulating the carry-over against dlib-direct on the shared recordings: 0-47 agreed best
@@ -418,6 +416,27 @@ FaceObservation FaceTracker::track(const cv::Mat& bgr, int64_t seq, int64_t time
 }
 
 void FaceTracker::reset() { impl_->reset(); }
+
+void FaceTracker::follow(const Landmarks& landmarksPx) {
+  Impl& m = *impl_;
+  if (m.detectedSide <= 0) return;
+  m.landmarks = landmarksPx;
+  m.box = applyRelation(m.relation, landmarksPx);
+  m.tracking = true;
+  m.seen = true;
+  m.lastSeenBox = m.box;
+  m.framesSinceSeen = 0;
+}
+
+FaceTracker::Nearby FaceTracker::detectNear(const cv::Mat& bgr, const Landmarks& landmarksPx) {
+  Impl& m = *impl_;
+  Nearby out;
+  if (m.detectedSide <= 0) return out;
+  const cv::Rect2f around = applyRelation(m.relation, landmarksPx);
+  out.faces = m.detectAround(bgr, around);
+  out.match = m.nearestFace(around, kMaxMatchDistance) >= 0;
+  return out;
+}
 
 bool FaceTracker::isTracking() const { return impl_->tracking; }
 

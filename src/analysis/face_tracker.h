@@ -37,6 +37,7 @@
 #include <memory>
 #include <opencv2/core/mat.hpp>
 
+#include "analysis/aam/shape_alignment.h"
 #include "analysis/face_observation.h"
 #include "core/config.h"
 #include "core/error.h"
@@ -68,6 +69,20 @@ class FaceTracker {
   // Forgets the track and the last face position: the next frame runs a full-frame
   // detection and, among several faces, takes the largest.
   void reset();
+
+  // Continues the track from landmarks found by another tracker (the AAM fitter): the next
+  // track() runs the predictor in the box these landmarks give (with the relation of the last
+  // detection) instead of where this tracker last was. No-op before the first detection.
+  void follow(const Landmarks& landmarksPx);
+
+  // Runs the detector in a region around `landmarksPx` (as track()'s periodic validation does)
+  // and returns how many faces of at least minFacePx it found there, and whether one of them
+  // lies where the landmarks are (within half a face box). Costs one small detection.
+  struct Nearby {
+    int faces = 0;
+    bool match = false;
+  };
+  Nearby detectNear(const cv::Mat& bgr, const Landmarks& landmarksPx);
 
   // True when the next track() will carry the face over rather than search the whole frame.
   bool isTracking() const;

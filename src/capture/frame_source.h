@@ -4,6 +4,7 @@
 // called from any thread, at any time, to make a blocked or future next() return promptly.
 #pragma once
 
+#include <cstdint>
 #include <optional>
 #include <string>
 
@@ -33,6 +34,10 @@ class FrameSource {
 
   // Nominal frame rate (0 when unknown).
   virtual double nominalFps() const = 0;
+
+  // How many frames the source expects to deliver (from a file's header), or -1 (a camera, or
+  // unknown). For progress reports only: the true count is what next() delivers.
+  virtual int64_t expectedFrameCount() const { return -1; }
 };
 
 }  // namespace mimic::capture

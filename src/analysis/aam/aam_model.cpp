@@ -54,7 +54,7 @@ AamProjection AamModel::projectParts(const cv::Mat& image, const Landmarks& land
   const cv::Mat grey = image.type() == CV_32FC1 ? image : toGrey32f(image);
   // The reference frame is the normalised frame scaled and shifted, so a pixel of the frame
   // maps to the image through the landmark correspondence alone.
-  const Eigen::VectorXf g = warp_.sample(grey, shapePx);
+  const Eigen::VectorXf g = warp_.sampleAntiAliased(grey, shapePx);
   out.textureParams = data_.texture.project(normaliseTexture(g));
   out.appearance = appearanceFromParams(out.shapeParams, out.textureParams);
   return out;
@@ -127,8 +127,13 @@ cv::Mat AamModel::renderFace(const Eigen::VectorXf& c, cv::Size size) const {
 AamModel buildAam(const std::vector<AamSample>& samples, const AamOptions& options) {
   assert(samples.size() >= 3 && "buildAam: need at least 3 samples");
   const Eigen::Index n = static_cast<Eigen::Index>(samples.size());
-  Eigen::MatrixXf shapes(2 * kNumLandmarks, n);
-  for (Eigen::Index k = 0; k < n; ++k) shapes.col(k) = toShapeVector(samples[k].landmarksPx);
+  Eigen::MatrixXf shapes(2 * kNumLandmarks, n), texturePoints(2 * kNumLandmarks, n);
+  for (Eigen::Index k = 0; k < n; ++k) {
+    texturePoints.col(k) = toShapeVector(samples[k].landmarksPx);
+    assert((samples[k].shape.size() == 0 || samples[k].shape.size() == 2 * kNumLandmarks) &&
+           "buildAam: a sample's shape must have 136 values");
+    shapes.col(k) = samples[k].shape.size() ? samples[k].shape : texturePoints.col(k);
+  }
 
   AamModelData d;
   d.numTrainingSamples = static_cast<int>(n);
@@ -158,7 +163,7 @@ AamModel buildAam(const std::vector<AamSample>& samples, const AamOptions& optio
     assert(!samples[k].image.empty() && "buildAam: empty image");
     const cv::Mat grey = toGrey32f(samples[k].image);
     float m = 0, sd = 1;
-    textures.col(k) = normaliseTexture(warp.sample(grey, shapes.col(k)), &m, &sd);
+    textures.col(k) = normaliseTexture(warp.sampleAntiAliased(grey, texturePoints.col(k)), &m, &sd);
     sumMean += m;
     sumStd += sd;
   }

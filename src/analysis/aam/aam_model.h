@@ -23,10 +23,14 @@
 
 namespace mimic::analysis {
 
-// One annotated training image: BGR or grey (8U or 32F) and its 68 landmarks in pixels.
+// One annotated training image: BGR or grey (8U or 32F) and its 68 landmarks in pixels (where
+// the texture is sampled). `shape`, when given (136 interleaved values, any similarity frame),
+// is what the shape PCA models instead of the landmarks: the 2.5D model gives the frontal
+// projection of the fitted 3D shape, so the shape modes carry no head pose (issue 10).
 struct AamSample {
   cv::Mat image;
   Landmarks landmarksPx{};
+  Eigen::VectorXf shape;
 };
 
 struct AamOptions {

@@ -145,6 +145,38 @@ Eigen::VectorXf PiecewiseAffineWarp::sample(const cv::Mat& grey32f,
   return out;
 }
 
+Eigen::VectorXf PiecewiseAffineWarp::sampleAntiAliased(const cv::Mat& grey32f,
+                                                       const Eigen::VectorXf& shapePx) const {
+  const int level = pyramidLevelFor(rmsRadius(shapePx) / rmsRadius(reference_));
+  if (level == 0) return sample(grey32f, shapePx);
+  cv::Mat img = grey32f;
+  for (int l = 0; l < level && img.cols >= 4 && img.rows >= 4; ++l) {
+    cv::Mat down;
+    cv::pyrDown(img, down);
+    img = down;
+  }
+  return sample(img, shapePx / static_cast<float>(1 << level));
+}
+
+float rmsRadius(const Eigen::VectorXf& s) {
+  const Eigen::Index n = s.size() / 2;
+  double cx = 0, cy = 0;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    cx += s(2 * i);
+    cy += s(2 * i + 1);
+  }
+  cx /= n;
+  cy /= n;
+  double sum = 0;
+  for (Eigen::Index i = 0; i < n; ++i) sum += std::pow(s(2 * i) - cx, 2) + std::pow(s(2 * i + 1) - cy, 2);
+  return static_cast<float>(std::sqrt(sum / n));
+}
+
+int pyramidLevelFor(float ratio) {
+  const int level = static_cast<int>(std::lround(std::log2(std::max(ratio, 1e-3f))));
+  return std::clamp(level, 0, 4);
+}
+
 cv::Mat PiecewiseAffineWarp::toImage(const Eigen::VectorXf& texture, float background,
                                      int extendPx) const {
   assert(texture.size() == numPixels());

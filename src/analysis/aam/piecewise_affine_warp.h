@@ -45,10 +45,22 @@ class PiecewiseAffineWarp {
   // Grey levels of `grey32f` at the points corresponding to each reference pixel when the face
   // in that image has shape `shapePx` (interleaved, same point count as the reference).
   Eigen::VectorXf sample(const cv::Mat& grey32f, const Eigen::VectorXf& shapePx) const;
+  // The same without aliasing (issue 10): a face larger than the reference frame is sampled
+  // from the image pyramid level (cv::pyrDown steps) whose pixels match the reference's,
+  // pyramidLevelFor(rms radius of shapePx / rms radius of the reference). Training, projection
+  // and the 2.5D fitter all sample this way, so they see the same smoothing.
+  Eigen::VectorXf sampleAntiAliased(const cv::Mat& grey32f, const Eigen::VectorXf& shapePx) const;
 
   // A texture vector (numPixels values) as a reference-frame CV_32FC1 image; `background`
   // outside the mesh, except `extendPx` rings around it that continue the border values.
   cv::Mat toImage(const Eigen::VectorXf& texture, float background, int extendPx = 0) const;
+
+  // Pixel p of the texture vector: its position in the reference image, the triangle it lies
+  // in and its barycentric coordinates there (what sample() interpolates the shape with).
+  int pixelX(int p) const { return pixelX_[p]; }
+  int pixelY(int p) const { return pixelY_[p]; }
+  int pixelTriangle(int p) const { return pixelTriangle_[p]; }
+  const std::array<float, 3>& pixelBary(int p) const { return pixelBary_[p]; }
 
  private:
   Eigen::VectorXf reference_;
@@ -57,6 +69,12 @@ class PiecewiseAffineWarp {
   std::vector<int> pixelX_, pixelY_, pixelTriangle_;
   std::vector<std::array<float, 3>> pixelBary_;
 };
+
+// RMS distance of an interleaved 2D shape's points from their centroid.
+float rmsRadius(const Eigen::VectorXf& shape);
+
+// Pyramid level for sampling a face at `imagePxPerReferencePx`: round(log2(ratio)), in [0, 4].
+int pyramidLevelFor(float imagePxPerReferencePx);
 
 // Grows the valid region (`mask` != 0, CV_8UC1) of a CV_32FC1 image by `pixels` rings, each new
 // pixel taking the mean of its valid 8-neighbours; `mask` is updated. Keeps bilinear samples

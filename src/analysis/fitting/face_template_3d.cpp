@@ -1,0 +1,109 @@
+#include "analysis/fitting/face_template_3d.h"
+
+#include "analysis/fitting/nonrigid_sfm.h"
+#include "analysis/fitting/shape_model_3d.h"
+
+namespace mimic::analysis {
+namespace {
+
+// The default avatar's 68 iBUG landmark vertices at rest (avatar/model/default_head.cpp), in
+// its own frame: metres, +Y up, the face looking along +Z. Copied here because analysis may not
+// depend on the avatar module; tests/app/face_template_test.cpp checks the two agree.
+constexpr float kDefaultHeadLandmarks[68][3] = {
+    {-0.06998f, -0.03783f, 0.01310f},  // 0
+    {-0.06686f, -0.04997f, 0.01270f},  // 1
+    {-0.06019f, -0.06400f, 0.01532f},  // 2
+    {-0.05509f, -0.07280f, 0.01481f},  // 3
+    {-0.04640f, -0.08513f, 0.01642f},  // 4
+    {-0.04095f, -0.09967f, 0.00962f},  // 5
+    {-0.04116f, -0.14555f, 0.00082f},  // 6
+    {-0.03581f, -0.19893f, 0.01538f},  // 7
+    {0.00462f, -0.19893f, 0.03375f},  // 8
+    {0.03585f, -0.19893f, 0.01532f},  // 9
+    {0.04118f, -0.14555f, 0.00074f},  // 10
+    {0.04097f, -0.09967f, 0.00951f},  // 11
+    {0.04642f, -0.08513f, 0.01630f},  // 12
+    {0.05512f, -0.07280f, 0.01469f},  // 13
+    {0.06022f, -0.06400f, 0.01519f},  // 14
+    {0.06688f, -0.04997f, 0.01257f},  // 15
+    {0.07001f, -0.03783f, 0.01297f},  // 16
+    {-0.05327f, 0.01794f, 0.05360f},  // 17
+    {-0.04208f, 0.02136f, 0.06449f},  // 18
+    {-0.03278f, 0.02360f, 0.07057f},  // 19
+    {-0.02118f, 0.02244f, 0.07578f},  // 20
+    {-0.01072f, 0.01903f, 0.07642f},  // 21
+    {0.01083f, 0.01903f, 0.07641f},  // 22
+    {0.02128f, 0.02244f, 0.07575f},  // 23
+    {0.03126f, 0.02360f, 0.07140f},  // 24
+    {0.04217f, 0.02136f, 0.06442f},  // 25
+    {0.05335f, 0.01794f, 0.05349f},  // 26
+    {0.00000f, 0.00178f, 0.07972f},  // 27
+    {0.00000f, -0.00965f, 0.08377f},  // 28
+    {0.00000f, -0.01989f, 0.09018f},  // 29
+    {0.00000f, -0.03067f, 0.10128f},  // 30
+    {-0.01404f, -0.03926f, 0.08605f},  // 31
+    {-0.00699f, -0.04198f, 0.08018f},  // 32
+    {0.00000f, -0.04337f, 0.07805f},  // 33
+    {0.00710f, -0.04198f, 0.08019f},  // 34
+    {0.01415f, -0.03926f, 0.08601f},  // 35
+    {-0.04293f, 0.00050f, 0.06140f},  // 36
+    {-0.03514f, 0.00501f, 0.06614f},  // 37
+    {-0.02681f, 0.00551f, 0.06583f},  // 38
+    {-0.01807f, -0.00000f, 0.06909f},  // 39
+    {-0.02681f, -0.00348f, 0.06632f},  // 40
+    {-0.03514f, -0.00375f, 0.06658f},  // 41
+    {0.01818f, -0.00000f, 0.06905f},  // 42
+    {0.02692f, 0.00553f, 0.06583f},  // 43
+    {0.03524f, 0.00497f, 0.06612f},  // 44
+    {0.04302f, 0.00038f, 0.06119f},  // 45
+    {0.03524f, -0.00373f, 0.06656f},  // 46
+    {0.02692f, -0.00350f, 0.06633f},  // 47
+    {-0.02543f, -0.06400f, 0.06865f},  // 48
+    {-0.01741f, -0.05883f, 0.07904f},  // 49
+    {-0.00813f, -0.05511f, 0.08220f},  // 50
+    {0.00000f, -0.05757f, 0.08364f},  // 51
+    {0.00823f, -0.05511f, 0.08216f},  // 52
+    {0.01750f, -0.05883f, 0.07897f},  // 53
+    {0.02552f, -0.06400f, 0.06856f},  // 54
+    {0.01716f, -0.07060f, 0.07582f},  // 55
+    {0.00836f, -0.07393f, 0.07728f},  // 56
+    {0.00000f, -0.07504f, 0.07753f},  // 57
+    {-0.00827f, -0.07393f, 0.07733f},  // 58
+    {-0.01707f, -0.07060f, 0.07591f},  // 59
+    {-0.02254f, -0.06400f, 0.07135f},  // 60
+    {-0.01070f, -0.06400f, 0.07786f},  // 61
+    {0.00000f, -0.06400f, 0.07976f},  // 62
+    {0.00925f, -0.06400f, 0.07834f},  // 63
+    {0.02263f, -0.06400f, 0.07127f},  // 64
+    {0.00925f, -0.06400f, 0.07834f},  // 65
+    {0.00000f, -0.06400f, 0.07976f},  // 66
+    {-0.01070f, -0.06400f, 0.07786f},  // 67
+};
+
+}  // namespace
+
+Eigen::VectorXf genericFaceTemplate3d() {
+  Eigen::VectorXf t(3 * kNumLandmarks);
+  for (int j = 0; j < kNumLandmarks; ++j) {
+    // To the image frame (x right, y down, z away from the camera): F = diag(1, -1, -1).
+    t(3 * j) = kDefaultHeadLandmarks[j][0];
+    t(3 * j + 1) = -kDefaultHeadLandmarks[j][1];
+    t(3 * j + 2) = -kDefaultHeadLandmarks[j][2];
+  }
+  return t;
+}
+
+HeadPose estimateHeadPose(const Landmarks& landmarksPx) {
+  static const ShapeModel3D kRigid(ShapeModel3DData{normaliseShape3d(genericFaceTemplate3d()),
+                                                    Eigen::MatrixXf(3 * kNumLandmarks, 0),
+                                                    Eigen::VectorXf(0)});
+  const Eigen::VectorXf points = toShapeVector(landmarksPx);
+  ShapeState state = kRigid.similarityStart(points);
+  ShapeFitScratch scratch;
+  ShapeFitOptions options;
+  options.maxIterations = 20;
+  kRigid.fit(points, state, scratch, options);
+  return state.pose();
+}
+
+}  // namespace mimic::analysis
