@@ -11,9 +11,17 @@
 #include <iterator>
 
 #include "analysis/person_model/calibration.h"
+#include "capture/video_file_source.h"
 
 namespace mimic::analysis {
 namespace {
+
+core::Result<PersonModel> calibrateVideo(const std::string& path, const CalibrationOptions& options,
+                                         CalibrationStats* stats) {
+  auto source = capture::VideoFileSource::open(path, capture::Pacing::kFast);
+  if (!source) return std::unexpected(source.error());
+  return calibratePerson(**source, path, core::TrackerConfig{}, options, stats);
+}
 
 const std::string kVideo = std::string(MIMIC_SHARED_DIR) + "/recordings/lp_d18_mouth_laugh.mp4";
 
@@ -36,7 +44,7 @@ class PersonCalibrationTest : public ::testing::Test {
   static void SetUpTestSuite() {
     CalibrationOptions options;
     options.progress = false;
-    auto m = calibratePerson(kVideo, core::TrackerConfig{}, options, &stats_);
+    auto m = calibrateVideo(kVideo, options, &stats_);
     ASSERT_TRUE(m.has_value()) << m.error().message;
     model_ = new PersonModel(std::move(*m));
   }
@@ -137,7 +145,7 @@ TEST_F(PersonCalibrationTest, DamagedFilesAreRejectedWithTheirReason) {
   const std::string wrongVersion = tmpPath("version.bin");
   writeAll(wrongVersion, version);
   EXPECT_EQ(loadPersonModel(wrongVersion).error().message,
-            wrongVersion + ": unsupported person model version 7 (expected 2 to 3)");
+            wrongVersion + ": unsupported person model version 7 (expected 2 to 4)");
 
   const std::string notModel = tmpPath("notmodel.bin");
   writeAll(notModel, {'h', 'e', 'l', 'l', 'o'});
@@ -159,26 +167,34 @@ TEST_F(PersonCalibrationTest, MotionDynamicsRoundTripAndVersion2FilesStillLoad) 
   ASSERT_TRUE(loaded.has_value()) << loaded.error().message;
   EXPECT_EQ(loaded->motionDynamics, withDynamics.motionDynamics);
 
-  // A version 2 file is a version 3 file without the trailing dynamics string (u64 length 0).
+  // Older files are this writer's file cut short, with their version and checksum: version 3
+  // lacks the 2.5D fields at the end (here empty: three 16-byte empty-matrix headers, the
+  // pose-free flag and two floats), version 2 also the dynamics string before them (u64 length 0).
   PersonModel without = *model_;
   without.motionDynamics.clear();
-  const std::string v3 = tmpPath("v3.bin");
-  ASSERT_TRUE(savePersonModel(without, v3).has_value());
-  std::vector<char> bytes = readAll(v3);
-  bytes.resize(bytes.size() - 8);
-  const uint32_t version = 2;
-  const uint64_t size = bytes.size() - 24;
-  const uint32_t checksum = fnv1a32(bytes.data() + 24, size);
-  std::memcpy(bytes.data() + 8, &version, 4);
-  std::memcpy(bytes.data() + 12, &size, 8);
-  std::memcpy(bytes.data() + 20, &checksum, 4);
-  const std::string v2 = tmpPath("v2.bin");
-  writeAll(v2, bytes);
-  auto old = loadPersonModel(v2);
-  ASSERT_TRUE(old.has_value()) << old.error().message;
-  EXPECT_TRUE(old->motionDynamics.empty());
-  EXPECT_EQ(old->corpus, model_->corpus);
-  EXPECT_EQ(old->poseMean, model_->poseMean);
+  without.shape3d = {};
+  without.poseFree = false;
+  const std::string v4 = tmpPath("v4.bin");
+  ASSERT_TRUE(savePersonModel(without, v4).has_value());
+  const std::vector<char> current = readAll(v4);
+  for (const uint32_t version : {3u, 2u}) {
+    std::vector<char> bytes = current;
+    bytes.resize(bytes.size() - (3 * 16 + 1 + 2 * 4) - (version == 2 ? 8 : 0));
+    const uint64_t size = bytes.size() - 24;
+    const uint32_t checksum = fnv1a32(bytes.data() + 24, size);
+    std::memcpy(bytes.data() + 8, &version, 4);
+    std::memcpy(bytes.data() + 12, &size, 8);
+    std::memcpy(bytes.data() + 20, &checksum, 4);
+    const std::string path = tmpPath("v" + std::to_string(version) + ".bin");
+    writeAll(path, bytes);
+    auto old = loadPersonModel(path);
+    ASSERT_TRUE(old.has_value()) << old.error().message;
+    EXPECT_TRUE(old->motionDynamics.empty());
+    EXPECT_FALSE(old->hasShapeModel()) << "version " << version;
+    EXPECT_FALSE(old->poseFree);
+    EXPECT_EQ(old->corpus, model_->corpus);
+    EXPECT_EQ(old->poseMean, model_->poseMean);
+  }
 }
 
 // Landmarks of the pose template rotated by yaw (about y) and pitch (about x), orthographic.
@@ -197,71 +213,19 @@ Landmarks templateFace(float yawDeg, float pitchDeg) {
   return lm;
 }
 
-TEST(HeadPoseTest, RecoversYawAndPitchOfTheTemplate) {
-  EXPECT_NEAR(estimateHeadPose(templateFace(0, 0)).yawDeg, 0.f, 0.5f);
-  EXPECT_NEAR(estimateHeadPose(templateFace(0, 0)).pitchDeg, 0.f, 0.5f);
-  EXPECT_NEAR(std::abs(estimateHeadPose(templateFace(25, 0)).yawDeg), 25.f, 1.f);
-  EXPECT_NEAR(estimateHeadPose(templateFace(25, 0)).pitchDeg, 0.f, 1.f);
-  EXPECT_NEAR(std::abs(estimateHeadPose(templateFace(0, 18)).pitchDeg), 18.f, 1.f);
-}
-
-}  // namespace
-}  // namespace mimic::analysis
-
-namespace mimic::analysis {
-namespace {
-
-// Timing of a full-length calibration (franck.webm, 4998 frames); run by hand with
-// --gtest_also_run_disabled_tests. Speed is reported, never asserted.
-TEST(PersonCalibrationTiming, DISABLED_Franck) {
-  CalibrationStats stats;
-  auto m = calibratePerson(std::string(MIMIC_SHARED_DIR) + "/recordings/franck.webm",
-                           core::TrackerConfig{}, CalibrationOptions{}, &stats);
-  ASSERT_TRUE(m.has_value()) << m.error().message;
-  std::printf("franck: read %d tracked %d small %d turned %d corpus %d N_a %d dirs %d; "
-              "track %.1f s model %.1f s\n",
-              stats.framesRead, stats.framesTracked, stats.framesSmall, stats.framesTurned,
-              stats.corpusSize, m->aam.appearance.numModes(), m->directions.numDirections(),
-              stats.trackSeconds, stats.modelSeconds);
-  for (const DimensionalityRow& r : m->dimensionality)
-    std::printf("  dim %d: %s mean %.4f p98 %.4f\n", r.dimension, r.available ? "ok" : "n/a",
-                r.meanError, r.p98Error);
-}
-
-}  // namespace
-}  // namespace mimic::analysis
-
-#include <algorithm>
-#include "analysis/face_tracker.h"
-#include "capture/video_file_source.h"
-
-namespace mimic::analysis {
-namespace {
-
-// Head-pose distribution of a recording (by hand, to check the pose thresholds).
-TEST(PersonCalibrationTiming, DISABLED_PoseHistogram) {
-  auto src = capture::VideoFileSource::open(std::string(MIMIC_SHARED_DIR) +
-                                                "/recordings/franck.webm",
-                                            capture::Pacing::kFast);
-  ASSERT_TRUE(src.has_value());
-  auto tracker = FaceTracker::create(core::TrackerConfig{});
-  ASSERT_TRUE(tracker.has_value());
-  std::vector<float> yaw, pitch;
-  for (int i = 0; i < 5000; ++i) {
-    auto f = (*src)->next();
-    if (!f || !f->has_value()) break;
-    const FaceObservation o = (*tracker)->track((**f).bgr, (**f).seq, (**f).timestampUs);
-    if (o.status != TrackStatus::kOk) continue;
-    const HeadPose p = estimateHeadPose(o.landmarksPx);
-    yaw.push_back(p.yawDeg);
-    pitch.push_back(p.pitchDeg);
-  }
-  for (auto* v : {&yaw, &pitch}) {
-    std::sort(v->begin(), v->end());
-    const size_t n = v->size();
-    std::printf("p5 %.1f p25 %.1f p50 %.1f p75 %.1f p95 %.1f\n", (*v)[n / 20], (*v)[n / 4],
-                (*v)[n / 2], (*v)[3 * n / 4], (*v)[19 * n / 20]);
-  }
+// The six-point fit kept for the pose component of older models. Its angles have the opposite
+// signs of the renderer convention (head_pose.h): the face turned so that the nose moves to the
+// image right (renderer yaw > 0) reads yaw < 0; tilted up (nose moves up, renderer pitch < 0)
+// reads pitch > 0.
+TEST(LegacyHeadPoseTest, RecoversYawAndPitchOfTheTemplateWithItsSigns) {
+  EXPECT_NEAR(legacyYawPitch(templateFace(0, 0)).x(), 0.f, 0.5f);
+  EXPECT_NEAR(legacyYawPitch(templateFace(0, 0)).y(), 0.f, 0.5f);
+  EXPECT_NEAR(legacyYawPitch(templateFace(25, 0)).x(), -25.f, 1.f);
+  EXPECT_NEAR(legacyYawPitch(templateFace(25, 0)).y(), 0.f, 1.f);
+  EXPECT_NEAR(legacyYawPitch(templateFace(0, 18)).y(), 18.f, 1.f);
+  EXPECT_GT(templateFace(25, 0)[30].x - 0.5f * (templateFace(25, 0)[36].x + templateFace(25, 0)[45].x),
+            templateFace(0, 0)[30].x - 0.5f * (templateFace(0, 0)[36].x + templateFace(0, 0)[45].x))
+      << "the nose moves to the image right";
 }
 
 }  // namespace

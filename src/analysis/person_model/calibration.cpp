@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <Eigen/Geometry>
+#include <Eigen/LU>
 #include <Eigen/QR>
 #include <Eigen/SVD>
 #include <algorithm>
@@ -12,8 +13,8 @@
 #include <opencv2/imgproc.hpp>
 
 #include "analysis/face_tracker.h"
+#include "analysis/fitting/face_template_3d.h"
 #include "analysis/manifold/expression_labels.h"
-#include "capture/video_file_source.h"
 
 namespace mimic::analysis {
 namespace {
@@ -24,7 +25,8 @@ double secondsSince(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
-// Template in mm, x right, y down (image convention), z towards the camera.
+// The six-point template of models before issue 10 (mm, x right, y down, z towards the camera;
+// the classic values of the OpenCV head-pose tutorials).
 struct TemplatePoint {
   int landmark;
   float x, y, z;
@@ -39,16 +41,15 @@ constexpr TemplatePoint kTemplate[] = {
 };
 constexpr int kTemplateSize = static_cast<int>(std::size(kTemplate));
 
-struct CorpusFrame {
-  int64_t seq;
-  cv::Mat grey;  // crop around the face
-  Landmarks landmarks;  // in crop pixels
-  HeadPose pose;
-};
-
 float median(std::vector<float> v) {
   std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
   return v[v.size() / 2];
+}
+
+float quantile(std::vector<float> v, float q) {
+  const size_t k = std::min(v.size() - 1, static_cast<size_t>(q * (v.size() - 1) + 0.5f));
+  std::nth_element(v.begin(), v.begin() + k, v.end());
+  return v[k];
 }
 
 void printProgress(int64_t done, int64_t total, Clock::time_point t0) {
@@ -65,7 +66,7 @@ void printProgress(int64_t done, int64_t total, Clock::time_point t0) {
 
 }  // namespace
 
-HeadPose estimateHeadPose(const Landmarks& lm) {
+Eigen::Vector2f legacyYawPitch(const Landmarks& lm) {
   Eigen::Matrix<float, kTemplateSize, 3> X;
   Eigen::Matrix<float, kTemplateSize, 2> x;
   for (int i = 0; i < kTemplateSize; ++i) {
@@ -86,20 +87,18 @@ HeadPose estimateHeadPose(const Landmarks& lm) {
   const Eigen::Vector3f view = r1.cross(r2);  // camera optical axis in template coordinates
   const float z = std::max(std::abs(view.z()), 1e-6f);
   constexpr float kDeg = 180.f / 3.14159265f;
-  return HeadPose{std::atan2(view.x(), z) * kDeg, std::atan2(view.y(), z) * kDeg};
+  return {std::atan2(view.x(), z) * kDeg, std::atan2(view.y(), z) * kDeg};
 }
 
-core::Result<PersonModel> calibratePerson(const std::string& videoPath,
-                                          const core::TrackerConfig& config,
-                                          const CalibrationOptions& options,
-                                          CalibrationStats* statsOut) {
-  CalibrationStats stats;
-  auto source = capture::VideoFileSource::open(videoPath, capture::Pacing::kFast);
-  if (!source) return std::unexpected(source.error());
+core::Result<std::vector<CalibrationSample>> collectCalibrationSamples(
+    capture::FrameSource& source, const core::TrackerConfig& config,
+    const CalibrationOptions& options, CalibrationStats* statsOut) {
+  CalibrationStats local;
+  CalibrationStats& stats = statsOut ? *statsOut : local;
   auto tracker = FaceTracker::create(config);
   if (!tracker) return std::unexpected(tracker.error());
 
-  int64_t expected = (*source)->expectedFrameCount();
+  int64_t expected = source.expectedFrameCount();
   if (options.maxFramesRead > 0 && (expected < 0 || expected > options.maxFramesRead))
     expected = options.maxFramesRead;
   int stride = options.frameStride;
@@ -110,13 +109,13 @@ core::Result<PersonModel> calibratePerson(const std::string& videoPath,
                  : 1;
   const bool showProgress = options.progress && isatty(STDERR_FILENO);
 
-  std::vector<CorpusFrame> frames;
+  std::vector<CalibrationSample> samples;
   int usable = 0;
   const auto t0 = Clock::now();
   auto lastPrint = t0;
   for (;;) {
     if (options.maxFramesRead > 0 && stats.framesRead >= options.maxFramesRead) break;
-    auto next = (*source)->next();
+    auto next = source.next();
     if (!next) return std::unexpected(next.error());
     if (!next->has_value()) break;
     const capture::Frame& frame = **next;
@@ -139,76 +138,143 @@ core::Result<PersonModel> calibratePerson(const std::string& videoPath,
     cv::Rect crop(cvFloor(b.x - 0.5f * b.width), cvFloor(b.y - 0.5f * b.height),
                   cvCeil(2.f * b.width), cvCeil(2.f * b.height));
     crop &= cv::Rect(0, 0, frame.bgr.cols, frame.bgr.rows);
-    CorpusFrame cf;
-    cf.seq = frame.seq;
-    cf.pose = estimateHeadPose(obs.landmarksPx);
-    cv::cvtColor(frame.bgr(crop), cf.grey, cv::COLOR_BGR2GRAY);
+    CalibrationSample s;
+    s.seq = frame.seq;
+    cv::cvtColor(frame.bgr(crop), s.image, cv::COLOR_BGR2GRAY);
     for (int i = 0; i < kNumLandmarks; ++i)
-      cf.landmarks[i] = obs.landmarksPx[i] - cv::Point2f(static_cast<float>(crop.x),
-                                                         static_cast<float>(crop.y));
-    frames.push_back(std::move(cf));
+      s.landmarksPx[i] = obs.landmarksPx[i] - cv::Point2f(static_cast<float>(crop.x),
+                                                          static_cast<float>(crop.y));
+    samples.push_back(std::move(s));
   }
   stats.trackSeconds = secondsSince(t0);
   if (showProgress) {
     printProgress(stats.framesRead, stats.framesRead, t0);
     std::fprintf(stderr, "\n");
   }
-  if (!frames.empty()) {
-    HeadPose ref;
-    if (options.poseRelativeToMedian) {
-      std::vector<float> yaw, pitch;
-      for (const CorpusFrame& f : frames) {
-        yaw.push_back(f.pose.yawDeg);
-        pitch.push_back(f.pose.pitchDeg);
-      }
-      ref = HeadPose{median(yaw), median(pitch)};
-    }
-    std::vector<CorpusFrame> kept;
-    for (CorpusFrame& f : frames) {
-      if (std::abs(f.pose.yawDeg - ref.yawDeg) > options.maxYawDeg ||
-          std::abs(f.pose.pitchDeg - ref.pitchDeg) > options.maxPitchDeg) {
-        ++stats.framesTurned;
-        continue;
-      }
-      kept.push_back(std::move(f));
-    }
-    frames = std::move(kept);
-  }
-  if (static_cast<int>(frames.size()) > options.maxCorpusFrames) {
-    std::vector<CorpusFrame> thinned;
-    const double step = static_cast<double>(frames.size()) / options.maxCorpusFrames;
-    for (int i = 0; i < options.maxCorpusFrames; ++i)
-      thinned.push_back(std::move(frames[static_cast<size_t>(i * step)]));
-    frames = std::move(thinned);
-  }
-  const int minFrames = std::max(options.directions.hullDims + 2, 10);
-  if (static_cast<int>(frames.size()) < minFrames)
-    return core::fail(videoPath + ": only " + std::to_string(frames.size()) +
-                      " usable frames (need at least " + std::to_string(minFrames) + ")");
+  return samples;
+}
 
+core::Result<PersonModel> buildPersonModel(std::vector<CalibrationSample> samples,
+                                           const std::string& name,
+                                           const CalibrationOptions& options,
+                                           CalibrationStats* statsOut) {
+  CalibrationStats local;
+  CalibrationStats& stats = statsOut ? *statsOut : local;
   const auto t1 = Clock::now();
-  if (showProgress) std::fprintf(stderr, "calibrate: building the model from %zu frames\n",
-                                 frames.size());
-  PersonModel model;
-  model.sourceVideo = videoPath;
-  model.framesRead = stats.framesRead;
-  std::vector<AamSample> samples;
-  samples.reserve(frames.size());
-  for (const CorpusFrame& f : frames) {
-    samples.push_back(AamSample{f.grey, f.landmarks});
-    model.corpusSeq.push_back(f.seq);
+  const bool showProgress = options.progress && isatty(STDERR_FILENO);
+  const int minFrames = std::max(options.directions.hullDims + 2, 10);
+  auto tooFew = [&](size_t n) {
+    return core::fail(name + ": only " + std::to_string(n) + " usable frames (need at least " +
+                      std::to_string(minFrames) + ")");
+  };
+  if (static_cast<int>(samples.size()) < minFrames) return tooFew(samples.size());
+
+  // The 3D shape model and every sample's pose and 3D shape (2.5D), or the legacy pose.
+  std::optional<ShapeModel3D> shape3d;
+  std::vector<ShapeState> states(samples.size());
+  std::vector<Eigen::Vector2f> poses(samples.size());
+  if (options.poseFree) {
+    std::vector<Eigen::VectorXf> tracks;
+    tracks.reserve(samples.size());
+    for (const CalibrationSample& s : samples) tracks.push_back(toShapeVector(s.landmarksPx));
+    auto sfm = buildShapeModel3D(tracks, genericFaceTemplate3d(), options.sfm);
+    if (!sfm) return core::fail(name + ": " + sfm.error().message);
+    shape3d.emplace(std::move(sfm->model));
+    stats.shapeModes3d = shape3d->numModes();
+    stats.sfmRmsPx = sfm->rmsPx;
+    ShapeFitScratch scratch;
+    ShapeFitOptions fitOptions;
+    fitOptions.maxIterations = 20;
+    for (size_t i = 0; i < samples.size(); ++i) {
+      states[i] = shape3d->similarityStart(tracks[i]);
+      shape3d->fit(tracks[i], states[i], scratch, fitOptions);
+      const HeadPose p = states[i].pose();
+      poses[i] = {p.yawDeg, p.pitchDeg};
+    }
+  } else {
+    for (size_t i = 0; i < samples.size(); ++i) poses[i] = legacyYawPitch(samples[i].landmarksPx);
   }
-  const AamModel aam = buildAam(samples, options.aam);
-  const int n = static_cast<int>(frames.size());
+
+  // Head pose is not an expression: drop samples turned away from the usual pose.
+  Eigen::Vector2f ref = Eigen::Vector2f::Zero();
+  if (options.poseRelativeToMedian) {
+    std::vector<float> yaw, pitch;
+    for (const Eigen::Vector2f& p : poses) {
+      yaw.push_back(p.x());
+      pitch.push_back(p.y());
+    }
+    ref = {median(yaw), median(pitch)};
+  }
+  std::vector<size_t> keep;
+  for (size_t i = 0; i < samples.size(); ++i) {
+    if (std::abs(poses[i].x() - ref.x()) > options.maxYawDeg ||
+        std::abs(poses[i].y() - ref.y()) > options.maxPitchDeg) {
+      ++stats.framesTurned;
+      continue;
+    }
+    keep.push_back(i);
+  }
+  if (static_cast<int>(keep.size()) > options.maxCorpusFrames) {
+    std::vector<size_t> thinned;
+    const double step = static_cast<double>(keep.size()) / options.maxCorpusFrames;
+    for (int i = 0; i < options.maxCorpusFrames; ++i) thinned.push_back(keep[static_cast<size_t>(i * step)]);
+    keep = std::move(thinned);
+  }
+  if (static_cast<int>(keep.size()) < minFrames) return tooFew(keep.size());
+
+  if (showProgress)
+    std::fprintf(stderr, "calibrate: building the model from %zu frames\n", keep.size());
+  PersonModel model;
+  model.sourceVideo = name;
+  model.framesRead = stats.framesRead;
+  const int n = static_cast<int>(keep.size());
+  std::vector<AamSample> aamSamples;
+  aamSamples.reserve(keep.size());
+  for (size_t i : keep) {
+    AamSample a{samples[i].image, samples[i].landmarksPx, {}};
+    if (shape3d) {
+      // Texture under the 3D model's projection (where the fitter will sample it); shape: the
+      // frontal projection of the fitted 3D shape (no pose).
+      a.landmarksPx = shape3d->projectLandmarks(states[i]);
+      a.shape = shape3d->frontal(states[i].params);
+    }
+    aamSamples.push_back(std::move(a));
+    model.corpusSeq.push_back(samples[i].seq);
+  }
+  const AamModel aam = buildAam(aamSamples, options.aam);
   model.corpus.resize(aam.numAppearanceModes(), n);
-  for (int i = 0; i < n; ++i) model.corpus.col(i) = aam.project(frames[i].grey, frames[i].landmarks);
+  if (shape3d) {
+    // Second pass: the 2.5D AAM fitter on every corpus frame, from its landmarks' state.
+    const auto tf = Clock::now();
+    const AamFitter fitter(aam.data(), *shape3d, options.fitter);
+    AamFitScratch scratch;
+    AamFitResult fit;
+    std::vector<float> residuals(n);
+    for (int c = 0; c < n; ++c) {
+      const size_t i = keep[c];
+      fitter.fit(samples[i].image, states[i], scratch, fit);
+      if (std::isfinite(fit.residual)) states[i] = fit.state;
+      residuals[c] = fit.residual;
+      model.corpus.col(c) = poseFreeAppearance(aam, *shape3d, states[i].params, fit.textureParams);
+      const HeadPose p = states[i].pose();
+      poses[i] = {p.yawDeg, p.pitchDeg};
+    }
+    stats.fitSeconds = secondsSince(tf);
+    stats.fitResidualMedian = model.fitResidualMedian = median(residuals);
+    stats.fitGate = model.fitGate =
+        std::max(options.minGate, options.gateFactor * quantile(residuals, 0.99f));
+    model.shape3d = shape3d->data();
+    model.poseFree = true;
+  } else {
+    for (int c = 0; c < n; ++c)
+      model.corpus.col(c) = aam.project(samples[keep[c]].image, samples[keep[c]].landmarksPx);
+  }
   if (options.removePoseComponent) {
     // Least-squares linear map from the head pose (yaw, pitch) to the appearance vector, over
     // the corpus, then removed: what is left of c does not vary with the pose linearly, so
     // head turns do not become dominant directions.
     Eigen::MatrixXf pose(2, n);
-    for (int i = 0; i < n; ++i)
-      pose.col(i) << frames[i].pose.yawDeg, frames[i].pose.pitchDeg;
+    for (int c = 0; c < n; ++c) pose.col(c) = poses[keep[c]];
     model.poseMean = pose.rowwise().mean();
     pose.colwise() -= model.poseMean;
     const Eigen::MatrixXf centred = model.corpus.colwise() - model.corpus.rowwise().mean();
@@ -232,10 +298,10 @@ core::Result<PersonModel> calibratePerson(const std::string& videoPath,
                    static_cast<long long>(model.corpusSeq[best]));
   }
   auto dirs = findDominantDirections(model.corpus, directionOptions);
-  if (!dirs) return core::fail(videoPath + ": " + dirs.error().message);
+  if (!dirs) return core::fail(name + ": " + dirs.error().message);
   model.directions = std::move(*dirs);
   auto fan = buildSimplexFan(model.directions, 2);
-  if (!fan) return core::fail(videoPath + ": " + fan.error().message);
+  if (!fan) return core::fail(name + ": " + fan.error().message);
   model.manifold = std::move(*fan);
   model.dimensionality =
       dimensionalityStudy(model.corpus, model.directions,
@@ -249,8 +315,19 @@ core::Result<PersonModel> calibratePerson(const std::string& videoPath,
 
   stats.corpusSize = n;
   stats.modelSeconds = secondsSince(t1);
-  if (statsOut) *statsOut = stats;
   return model;
+}
+
+core::Result<PersonModel> calibratePerson(capture::FrameSource& source, const std::string& name,
+                                          const core::TrackerConfig& config,
+                                          const CalibrationOptions& options,
+                                          CalibrationStats* statsOut) {
+  CalibrationStats local;
+  CalibrationStats& stats = statsOut ? *statsOut : local;
+  stats = {};
+  auto samples = collectCalibrationSamples(source, config, options, &stats);
+  if (!samples) return std::unexpected(samples.error());
+  return buildPersonModel(std::move(*samples), name, options, &stats);
 }
 
 }  // namespace mimic::analysis

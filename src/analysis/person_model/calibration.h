@@ -1,30 +1,39 @@
-// Person calibration: from a video of one person's face to a PersonModel (issue 3).
+// Person calibration: from frames of one person's face to a PersonModel (issues 3 and 10).
 //
-// Steps: track every frame with FaceTracker; keep frames whose track is ok and whose face box
-// is at least `minFaceBoxPx`; sample every `frameStride`-th of those; drop the sampled frames
-// whose head is turned away from the usual pose (automatic: enough to stay within `maxCorpusFrames`); train the AAM on the kept
-// frames (thesis 3.1.1), project them to appearance vectors c, then find the neutral and the
-// dominant directions (3.2.2.1), build the 2D simplex fan (3.2.2), the projection-error study
-// for dims 1..8 (Figure 3.12), the reduced database (4.1.1, 35 frames), the TPS control map
-// (4.3.2) and suggested labels.
+// Two steps, so that calibration takes frames or observations and opens no file itself:
+//  1. collectCalibrationSamples: reads a FrameSource, tracks every frame with dlib
+//     (FaceTracker), keeps frames whose track is ok and whose face box is at least
+//     `minFaceBoxPx`, and of those every `frameStride`-th, as grey crops with their landmarks.
+//     Callers with landmarks of their own (rendered faces, annotated stills) skip this step.
+//  2. buildPersonModel, from the samples:
+//     - the 2.5D shape model (thesis 6.2, poseFree = true, the default): the person's 3D shape
+//       model by non-rigid structure from motion on the samples' landmarks (nonrigid_sfm.h),
+//       every sample's head pose and 3D shape fitted to its landmarks;
+//     - samples turned away from the usual pose are dropped (pose relative to the median of the
+//       samples, so the template's bias cancels);
+//     - the AAM (thesis 3.1.1): shape PCA on the frontal projections of the fitted 3D shapes
+//       (pose removed), textures sampled under the fitted 3D shapes' projections, combined PCA;
+//     - second pass: every sample fitted by the 2.5D AAM fitter (aam_fitter.h) from its
+//       landmarks' state; its pose-free appearance vector c goes into the corpus, its residual
+//       sets the fitter's quality gate;
+//     - then the neutral and dominant directions (3.2.2.1), the 2D simplex fan (3.2.2), the
+//       projection-error study for dims 1..8 (Figure 3.12), the reduced database (4.1.1), the
+//       TPS control map (4.3.2) and suggested labels.
+//     With poseFree = false (`--tracker dlib`), the model is built as before issue 10: the AAM
+//     on the raw 2D landmarks, c their projection, no 3D shape model (the fitter cannot track).
 //
-// Head pose: a generic 3D template of six landmarks (nose tip 30, chin 8, outer eye corners
-// 36/45, mouth corners 48/54; the classic values in mm of the OpenCV head-pose tutorials) is
-// fitted to the 2D landmarks by a scaled-orthographic (weak-perspective) camera: an affine
-// least-squares fit, orthonormalised by SVD. The viewing direction in template coordinates
-// gives yaw and pitch, independent of roll. Weak perspective is accurate to a few degrees for
-// a face far from the camera compared with its depth (~10 cm), which is all a threshold needs.
-// (cv::solvePnP would need opencv_calib3d, which the analysis library does not link.)
-//
-// Not thread-safe across calls sharing a callback; otherwise re-entrant (each call owns its
-// tracker).
+// Not thread-safe across calls sharing a callback; otherwise re-entrant.
 #pragma once
 
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "analysis/face_observation.h"
+#include "analysis/fitting/aam_fitter.h"
+#include "analysis/fitting/nonrigid_sfm.h"
 #include "analysis/person_model/person_model.h"
+#include "capture/frame_source.h"
 #include "core/config.h"
 #include "core/error.h"
 
@@ -34,10 +43,9 @@ struct CalibrationOptions {
   int minFaceBoxPx = 60;         // smaller faces give too little texture
   float maxYawDeg = 20.f;        // drop frames turned further than this
   float maxPitchDeg = 15.f;
-  // Thresholds apply to the pose minus the median pose of the sampled frames (the person's
-  // usual pose towards this camera): the generic template biases absolute angles by several
-  // degrees (on franck.webm the medians are yaw -13, pitch +11), while the AAM only needs
-  // the pose to stay near one view. false: absolute angles.
+  // Thresholds apply to the pose minus the median pose of the samples (the person's usual pose
+  // towards this camera): a generic template biases absolute angles by several degrees, while
+  // the AAM only needs the pose to stay near one view. false: absolute angles.
   bool poseRelativeToMedian = true;
   int frameStride = 0;           // keep every k-th usable frame; 0: automatic
   int maxCorpusFrames = 1500;    // automatic stride keeps about this many (speed)
@@ -50,13 +58,21 @@ struct CalibrationOptions {
   // automatic neutral lands on an expression (labels are measured from the neutral).
   int64_t neutralFrame = -1;
   // Remove the part of the appearance vectors that varies linearly with the head pose
-  // (PersonModel::poseToAppearance) before finding the neutral and the directions. Off by
-  // default: it helps when the pose varies independently of the expression (franck.webm: no
-  // direction is a head turn any more, 5 directions instead of 7), but when the person's pose
-  // goes with the expression (Pexels sad-to-joy: head down crying, up laughing) it removes the
-  // expression too (sad and joyful frames stop separating on the disk). Measured in the notes
-  // of issue 3; the pose threshold above is always applied.
+  // (PersonModel::poseToAppearance). Off by default; with the pose-free 2.5D model it is rarely
+  // useful (the fitter's appearance carries no pose), and when the person's pose goes with the
+  // expression it removes the expression too.
   bool removePoseComponent = false;
+  // The 2.5D AAM (issue 10). false: the pre-issue-10 2D model (no 3D shape, no fitter).
+  bool poseFree = true;
+  NonRigidSfmOptions sfm;
+  AamFitterOptions fitter;
+  // The fitter's quality gate: gateFactor times the 99th percentile of the corpus residuals, at
+  // least minGate. Measured (lp_d18 and franck, trained on their first 60 %): the person's
+  // face fits at 0.03-0.15, expressions the calibration never saw (lp_d18's laugh) at up to
+  // 0.3, while a fit half an eye distance off the face, or on noise, leaves 0.88-0.98. The
+  // corpus alone would give too tight a gate for new expressions.
+  float gateFactor = 2.0f;
+  float minGate = 0.4f;
   AamOptions aam;
   DominantDirectionOptions directions;
   bool progress = true;          // "\rcalibrate: n/N frames (ETA s)" to stderr when a tty
@@ -65,24 +81,46 @@ struct CalibrationOptions {
   std::function<void(const FaceObservation&)> onObservation;
 };
 
-struct HeadPose {
-  float yawDeg = 0, pitchDeg = 0;
+// One calibration frame: an image (BGR or grey, typically a crop around the face) and the 68
+// landmarks of the face in it.
+struct CalibrationSample {
+  int64_t seq = 0;  // source frame index
+  cv::Mat image;
+  Landmarks landmarksPx{};
 };
 
-// Weak-perspective yaw/pitch of a 68-point face (see above).
-HeadPose estimateHeadPose(const Landmarks& landmarksPx);
-
-// framesTurned counts sampled frames (every frameStride-th usable one) outside the thresholds.
+// framesTurned counts samples outside the pose thresholds.
 struct CalibrationStats {
   int framesRead = 0, framesTracked = 0, framesSmall = 0, framesTurned = 0, corpusSize = 0;
   double trackSeconds = 0, modelSeconds = 0;
+  // The 2.5D model: 3D modes, median reprojection error of the 3D model on the samples' landmarks
+  // (px), the corpus fit residuals (median) and the gate set from them.
+  int shapeModes3d = 0;
+  float sfmRmsPx = 0, fitResidualMedian = 0, fitGate = 0;
+  double fitSeconds = 0;
 };
 
-// Errors: the video source's errors, the tracker's, "<video>: only <n> usable frames (need at
-// least <m>)", and the manifold's ("<video>: <reason>").
-core::Result<PersonModel> calibratePerson(const std::string& videoPath,
+// Step 1. Errors: the source's and the tracker's.
+core::Result<std::vector<CalibrationSample>> collectCalibrationSamples(
+    capture::FrameSource& source, const core::TrackerConfig& config,
+    const CalibrationOptions& options, CalibrationStats* stats = nullptr);
+
+// Step 2. `name` names the recording in errors and in the model. Errors: "<name>: only <n>
+// usable frames (need at least <m>)", and the 3D model's and the manifold's ("<name>: <reason>").
+core::Result<PersonModel> buildPersonModel(std::vector<CalibrationSample> samples,
+                                           const std::string& name,
+                                           const CalibrationOptions& options = {},
+                                           CalibrationStats* stats = nullptr);
+
+// Both steps on a frame source.
+core::Result<PersonModel> calibratePerson(capture::FrameSource& source, const std::string& name,
                                           const core::TrackerConfig& config,
                                           const CalibrationOptions& options = {},
                                           CalibrationStats* stats = nullptr);
+
+// Yaw and pitch (degrees) of the six-point template fit that models before issue 10 used for
+// their pose component (PersonModel::poseToAppearance of non-pose-free models): kept so that
+// their readings do not change. New code uses estimateHeadPose (fitting/face_template_3d.h).
+Eigen::Vector2f legacyYawPitch(const Landmarks& landmarksPx);
 
 }  // namespace mimic::analysis

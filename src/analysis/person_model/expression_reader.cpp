@@ -2,8 +2,6 @@
 
 #include <cmath>
 
-#include "analysis/person_model/calibration.h"
-
 namespace mimic::analysis {
 
 ExpressionReader::ExpressionReader(std::shared_ptr<const PersonModel> model)
@@ -37,17 +35,6 @@ ExpressionReading ExpressionReader::readAppearance(const Eigen::VectorXf& c) con
   r.nearestDirection = p.nearestDirection;
   r.error = p.error;
   return r;
-}
-
-ExpressionReading ExpressionReader::read(const cv::Mat& image, const Landmarks& landmarksPx) const {
-  Eigen::VectorXf c = aam_.project(image, landmarksPx);
-  if (model_->poseToAppearance.size() != 0) {
-    // The calibration removed the pose component from the corpus: do the same here.
-    const HeadPose pose = estimateHeadPose(landmarksPx);
-    const Eigen::Vector2f p(pose.yawDeg, pose.pitchDeg);
-    c -= model_->poseToAppearance * (p - model_->poseMean);
-  }
-  return readAppearance(c);
 }
 
 Eigen::VectorXf ExpressionReader::appearanceAt(cv::Point2f disk) const {

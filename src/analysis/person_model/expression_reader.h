@@ -1,15 +1,15 @@
-// Expression reading (thesis 6.2): a tracked face -> a point on the person's expression manifold.
+// Expression reading (thesis 6.2): a face's appearance vector -> a point on the person's
+// expression manifold.
 //
-// Per frame: the AAM appearance vector c of the face (AamModel::project, from the image and the
-// 68 landmarks), minus the model's pose component (PersonModel::poseToAppearance at the face's
-// estimated yaw/pitch), then its projection on the 2D simplex fan (ExpressionManifold::project):
-// disk coordinates, intensity (radius), nearest dominant direction and its label, and the
-// projection error. The inverse, for interactive control (4.3.3): a disk point -> appearance
-// vector through the TPS control map -> the person's face synthesised by the AAM.
+// The appearance vector c comes with the frame's FaceFit (fitting/fit_tracker.h: pose-free from
+// the 2.5D AAM fitter, or the AAM projection of 2D landmarks for older models); readAppearance()
+// projects it on the 2D simplex fan (ExpressionManifold::project): disk coordinates, intensity
+// (radius), nearest dominant direction and its label, and the projection error. The inverse,
+// for interactive control (4.3.3): a disk point -> appearance vector through the TPS control map
+// -> the person's face synthesised by the AAM.
 //
-// Immutable after create(); read() and synthesizeAt() are const and safe from many threads.
-// Cost: one AAM projection (texture sampling of the face, N_a dot products) plus the simplex
-// projection, a few hundred microseconds per frame (BM_AamProject, BM_ManifoldProject).
+// Immutable after create(); readAppearance() and synthesizeAt() are const and safe from many
+// threads. Cost: the simplex projection, a few microseconds (BM_ManifoldProject).
 #pragma once
 
 #include <memory>
@@ -38,8 +38,7 @@ class ExpressionReader {
   // Fails when the model's manifold is not 2D (the disk) or its parts disagree in size.
   static core::Result<ExpressionReader> create(std::shared_ptr<const PersonModel> model);
 
-  ExpressionReading read(const cv::Mat& image, const Landmarks& landmarksPx) const;
-  // The same from an appearance vector (N_a, pose component already removed).
+  // The reading of an appearance vector (N_a values, as FaceFit::appearance).
   ExpressionReading readAppearance(const Eigen::VectorXf& c) const;
 
   // The person's face (grey, `size`) synthesised at disk point `disk` (clamped to the disk).

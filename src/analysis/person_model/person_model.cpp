@@ -186,6 +186,12 @@ void writePayload(Writer& w, const PersonModel& m) {
   w.pod(m.poseMean.x());
   w.pod(m.poseMean.y());
   w.str(m.motionDynamics);
+  w.mat(m.shape3d.mean);
+  w.mat(m.shape3d.modes);
+  w.mat(m.shape3d.variances);
+  w.pod<uint8_t>(m.poseFree ? 1 : 0);
+  w.pod(m.fitGate);
+  w.pod(m.fitResidualMedian);
 }
 
 PersonModel readPayload(Reader& r, uint32_t version) {
@@ -248,6 +254,20 @@ PersonModel readPayload(Reader& r, uint32_t version) {
   m.poseMean.x() = r.pod<float>("pose mean");
   m.poseMean.y() = r.pod<float>("pose mean");
   if (version >= 3) m.motionDynamics = r.str("motion dynamics");
+  if (version >= 4) {
+    m.shape3d.mean = r.mat<Eigen::VectorXf>("3D shape model");
+    m.shape3d.modes = r.mat<Eigen::MatrixXf>("3D shape model");
+    m.shape3d.variances = r.mat<Eigen::VectorXf>("3D shape model");
+    m.poseFree = r.pod<uint8_t>("pose-free flag") != 0;
+    m.fitGate = r.pod<float>("fit gate");
+    m.fitResidualMedian = r.pod<float>("fit residual");
+    const auto& s3 = m.shape3d;
+    if (r.ok() && s3.mean.size() != 0 &&
+        (s3.mean.size() != 3 * kNumLandmarks || s3.modes.rows() != s3.mean.size() ||
+         s3.modes.cols() != s3.variances.size()))
+      r.fail("3D shape model");
+    if (r.ok() && s3.mean.size() != 0 && !(m.fitGate > 0)) r.fail("fit gate");
+  }
   if (r.ok() && r.remaining() != 0) r.fail("payload length");
   // Cross-field consistency a model user relies on.
   const int64_t na = a.appearance.numModes();

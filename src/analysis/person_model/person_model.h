@@ -22,7 +22,9 @@
 //   "<path>: corrupt (checksum mismatch)"
 //   "<path>: corrupt (<n> bytes after the payload)"
 //   "<path>: corrupt (<what> out of range)"
-// Version 2 files (no motion dynamics) still load, with motionDynamics empty.
+// Version 2 files (no motion dynamics) still load, with motionDynamics empty; version 2 and 3
+// files load without the 2.5D shape model (shape3d empty: the AAM fitter cannot track with
+// them, `mimic calibrate` again to get one).
 #pragma once
 
 #include <Eigen/Core>
@@ -31,6 +33,7 @@
 #include <vector>
 
 #include "analysis/aam/aam_model.h"
+#include "analysis/fitting/shape_model_3d.h"
 #include "analysis/manifold/control_map.h"
 #include "analysis/manifold/dominant_directions.h"
 #include "analysis/manifold/expression_manifold.h"
@@ -39,7 +42,8 @@
 
 namespace mimic::analysis {
 
-inline constexpr uint32_t kPersonModelVersion = 3;  // 2: pose component, 3: motion dynamics
+// 2: pose component, 3: motion dynamics, 4: 2.5D AAM (3D shape model, fit gate)
+inline constexpr uint32_t kPersonModelVersion = 4;
 inline constexpr uint32_t kOldestPersonModelVersion = 2;
 
 struct PersonModel {
@@ -65,6 +69,17 @@ struct PersonModel {
   // scales by `mimic calibrate` (avatar/motion/person_adaptation.h). Kept as text so that the
   // analysis module does not depend on the avatar module; empty = none (the defaults are used).
   std::string motionDynamics;
+  // The 2.5D AAM (issue 10, thesis 6.2): the person's 3D shape model (fitting/nonrigid_sfm.h),
+  // and the fitter's quality gate: a fit whose texture residual exceeds fitGate is not this
+  // person's face (set from the corpus residuals at calibration). poseFree: the AAM's 2D shape
+  // model was trained on the frontal projections of the fitted 3D shapes, so c carries no head
+  // pose (appearance vectors come from the fitter, fitting/aam_fitter.h poseFreeAppearance).
+  // Empty / false in version 2-3 files and in models calibrated with --tracker dlib.
+  ShapeModel3DData shape3d;
+  bool poseFree = false;
+  float fitGate = 0;
+  float fitResidualMedian = 0;
+  bool hasShapeModel() const { return shape3d.mean.size() != 0; }
 };
 
 core::Result<void> savePersonModel(const PersonModel& model, const std::string& path);
