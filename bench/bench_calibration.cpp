@@ -1,6 +1,6 @@
-// Calibration time per 1000 frames (issue 3): calibratePerson on the first 1000 frames of
-// franck.webm (360x288): tracking every frame, then AAM, corpus projection, directions, fan,
-// dimensionality study, reduced database, control map. Seconds per run; one iteration per
+// Calibration time per 1000 frames (issues 3 and 10): calibratePerson on the first 1000 frames
+// of franck.webm (360x288): tracking every frame, then the 3D shape model, AAM, the fitter's
+// pass over the corpus, directions, fan, dimensionality study, reduced database, control map. Seconds per run; one iteration per
 // repetition because a run takes several seconds.
 // Run: build/bench/mimic_bench --benchmark_filter=Calibrat --benchmark_repetitions=3
 #include <benchmark/benchmark.h>
@@ -8,6 +8,7 @@
 #include <string>
 
 #include "analysis/person_model/calibration.h"
+#include "capture/video_file_source.h"
 
 namespace {
 
@@ -18,13 +19,20 @@ void BM_Calibrate1000Frames(benchmark::State& state) {
   const std::string video = std::string(MIMIC_SHARED_DIR) + "/recordings/franck.webm";
   for (auto _ : state) {
     mimic::analysis::CalibrationStats stats;
-    auto model = mimic::analysis::calibratePerson(video, mimic::core::TrackerConfig{}, options, &stats);
+    auto source = mimic::capture::VideoFileSource::open(video, mimic::capture::Pacing::kFast);
+    if (!source) {
+      state.SkipWithError(source.error().message.c_str());
+      return;
+    }
+    auto model = mimic::analysis::calibratePerson(**source, video, mimic::core::TrackerConfig{},
+                                                  options, &stats);
     if (!model) {
       state.SkipWithError(model.error().message.c_str());
       return;
     }
     state.counters["track_s"] = stats.trackSeconds;
     state.counters["model_s"] = stats.modelSeconds;
+    state.counters["fit_s"] = stats.fitSeconds;
     state.counters["corpus"] = stats.corpusSize;
   }
 }

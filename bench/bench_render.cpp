@@ -30,8 +30,8 @@ void BM_RenderComposedView720p(benchmark::State& state) {
   }
   cv::Mat camera(480, 640, CV_8UC3, cv::Scalar(90, 100, 110)), avatarImage, out;
   cv::randu(camera, 0, 255);
-  analysis::FaceObservation face;
-  face.status = analysis::TrackStatus::kOk;
+  analysis::FaceFit face;
+  face.status = analysis::FitStatus::kOk;
   for (int i = 0; i < analysis::kNumLandmarks; ++i)
     face.landmarksPx[i] = {320 + 100 * std::cos(i * 0.3f), 240 + 100 * std::sin(i * 0.2f)};
   render::ManifoldWidgetState disk;

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 
-#include "analysis/person_model/calibration.h"
 #include "avatar/motion/motion_signals.h"
 
 namespace mimic::app {
@@ -73,15 +72,12 @@ void AvatarDriver::setTargets(const analysis::Landmarks& shapePx) {
   lost_ = false;
 }
 
-void AvatarDriver::observe(const analysis::FaceObservation& face) {
-  if (face.status != analysis::TrackStatus::kOk) return observeLost();
+void AvatarDriver::observe(const analysis::FaceFit& face) {
+  if (!face.ok()) return observeLost();
   setTargets(face.landmarksPx);
-  const analysis::HeadPose pose = analysis::estimateHeadPose(face.landmarksPx);
-  yawRaw_ = pose.yawDeg;
-  pitchRaw_ = pose.pitchDeg;
-  // The eye line's image angle: the canonical frame setTargets() just fitted rotates it onto +x.
-  const Eigen::Matrix2d& sR = toCanonical_.sR;
-  rollRaw_ = static_cast<float>(-std::atan2(sR(1, 0), sR(0, 0))) / kDegToRad;
+  yawRaw_ = face.headPose.yawDeg;
+  pitchRaw_ = face.headPose.pitchDeg;
+  rollRaw_ = face.headPose.rollDeg;
   if (!havePose_) {
     yawMedian_ = yawRaw_;
     pitchMedian_ = pitchRaw_;
@@ -107,12 +103,11 @@ void AvatarDriver::step(double dt) {
   // Head: towards the pose relative to its median (the person's rest pose), or back to
   // straight ahead when the face is lost.
   const float a = static_cast<float>(1.0 - std::exp(-dt / kHeadTau));
-  // Template-fit conventions -> the renderer's (checked in avatar_driver_test by rendering the
-  // avatar at known rotations): yaw and pitch have opposite signs; the image roll (y down,
-  // clockwise on screen) is the renderer's counter-clockwise roll negated.
-  const float yaw = lost_ ? 0.0f : -(yawRaw_ - yawMedian_) * kDegToRad;
-  const float pitch = lost_ ? 0.0f : -(pitchRaw_ - pitchMedian_) * kDegToRad;
-  const float roll = lost_ ? 0.0f : -rollRaw_ * kDegToRad;
+  // FaceFit's pose is in the renderer's convention already (checked in avatar_driver_test by
+  // rendering the avatar at known rotations).
+  const float yaw = lost_ ? 0.0f : (yawRaw_ - yawMedian_) * kDegToRad;
+  const float pitch = lost_ ? 0.0f : (pitchRaw_ - pitchMedian_) * kDegToRad;
+  const float roll = lost_ ? 0.0f : rollRaw_ * kDegToRad;
   head_.yawRad += a * (yaw - head_.yawRad);
   head_.pitchRad += a * (pitch - head_.pitchRad);
   head_.rollRad += a * (roll - head_.rollRad);

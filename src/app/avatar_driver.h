@@ -10,9 +10,10 @@
 //                       (LandmarkRetargeter) from the animated markers.
 // The person's neutral comes from the person model when there is one (the AAM shape of the
 // manifold neutral); otherwise it is estimated online as a running per-coordinate median
-// (stochastic sign updates), since faces rest most of the time. Head yaw/pitch come from the
-// weak-perspective template fit (estimateHeadPose), relative to their running medians; roll
-// from the eye line; all three are smoothed with a 0.1 s exponential filter.
+// (stochastic sign updates), since faces rest most of the time. Head yaw/pitch/roll come with
+// the face (FaceFit::headPose, renderer convention); yaw and pitch relative to their running
+// medians (the person's rest pose towards the camera); all three smoothed with a 0.1 s
+// exponential filter.
 // Thread safety: none; one owner. No allocation per step.
 #pragma once
 
@@ -21,7 +22,7 @@
 #include <vector>
 
 #include "analysis/aam/shape_alignment.h"
-#include "analysis/face_observation.h"
+#include "analysis/fitting/face_fit.h"
 #include "avatar/model/avatar_model.h"
 #include "avatar/motion/dynamics_params.h"
 #include "avatar/motion/motion_models.h"
@@ -41,7 +42,7 @@ class AvatarDriver {
 
   // The person's neutral shape in image pixels (any scale/position); replaces the estimate.
   void setPersonNeutral(const analysis::Landmarks& neutralPx);
-  void observe(const analysis::FaceObservation& face);
+  void observe(const analysis::FaceFit& face);
   void observeShape(const analysis::Landmarks& shapePx);  // no head pose change
   void observeLost();
   void step(double dtSeconds);

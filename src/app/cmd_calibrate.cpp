@@ -10,6 +10,7 @@
 #include "app/command.h"
 #include "app/person_dynamics.h"
 #include "avatar/motion/dynamics_params.h"
+#include "capture/video_file_source.h"
 
 namespace mimic::app {
 
@@ -21,6 +22,7 @@ void registerCalibrateCommands(CLI::App& app, CommandContext& context) {
       int maxFrames = 1500;
       int64_t neutralFrame = -1;
       bool removePose = false;
+      std::string tracker = "aam";
       int64_t maxFramesRead = -1;
       float maxYaw = analysis::CalibrationOptions{}.maxYawDeg;
       float maxPitch = analysis::CalibrationOptions{}.maxPitchDeg;
@@ -53,6 +55,12 @@ void registerCalibrateCommands(CLI::App& app, CommandContext& context) {
     cmd->add_flag("--remove-pose", a->removePose,
                   "Also remove the appearance component that varies linearly with the head "
                   "pose (when the person turns their head independently of the expression)");
+    cmd->add_option("--tracker", a->tracker,
+                    "aam: build the 2.5D AAM (3D shape model, pose-free appearance, the fitter's "
+                    "second pass over the corpus); dlib: the 2D model of dlib's landmarks only "
+                    "(no AAM tracking with it)")
+        ->check(CLI::IsMember({"aam", "dlib"}))
+        ->capture_default_str();
     auto* dynamicsOpt = cmd->add_option("--dynamics", a->dynamics,
                                         "Motion dynamics to adapt to the person (default: the "
                                         "shipped config/dynamics_default.json)")
@@ -71,6 +79,7 @@ void registerCalibrateCommands(CLI::App& app, CommandContext& context) {
       options.maxPitchDeg = a->maxPitch;
       options.removePoseComponent = a->removePose;
       options.maxFramesRead = a->maxFramesRead;
+      options.poseFree = a->tracker == "aam";
       // The dynamics to adapt, loaded before the tracking pass: a --dynamics file that cannot be
       // adapted fails now; unusable shipped defaults only mean no dynamics are stored.
       core::Result<ChosenDynamics> base = core::fail("not requested");
@@ -86,13 +95,21 @@ void registerCalibrateCommands(CLI::App& app, CommandContext& context) {
           appendObservation(track, obs);
         };
       analysis::CalibrationStats stats;
-      auto model = analysis::calibratePerson(a->video, config->tracker, options, &stats);
+      auto source = capture::VideoFileSource::open(a->video, capture::Pacing::kFast);
+      if (!source) return context.fail(source.error().message);
+      auto model = analysis::calibratePerson(**source, a->video, config->tracker, options, &stats);
       if (!model) return context.fail(model.error().message);
       std::fprintf(stderr,
                    "calibrate: %d frames read, %d tracked, %d too small, %d turned; corpus %d; "
                    "tracking %.1f s, model %.1f s\n",
                    stats.framesRead, stats.framesTracked, stats.framesSmall, stats.framesTurned,
                    stats.corpusSize, stats.trackSeconds, stats.modelSeconds);
+      if (model->hasShapeModel())
+        std::fprintf(stderr,
+                     "calibrate: 2.5D AAM: 3D shape model with %d modes (reprojection %.2f px); "
+                     "corpus fitted in %.1f s, residual median %.3f, gate %.3f\n",
+                     stats.shapeModes3d, stats.sfmRmsPx, stats.fitSeconds,
+                     stats.fitResidualMedian, stats.fitGate);
       if (!a->noDynamics) {
         // The dynamics' saturation follows this person's amplitude scales
         // (avatar/motion/person_adaptation.h). Without them the model is still usable.

@@ -3,7 +3,7 @@
 #include <filesystem>
 #include <spdlog/spdlog.h>
 
-#include "analysis/face_tracker.h"
+#include "analysis/fitting/fit_tracker.h"
 #include "analysis/person_model/expression_reader.h"
 #include "analysis/person_model/person_model.h"
 #include "app/command.h"
@@ -23,6 +23,7 @@ struct RunOptions {
   std::string person, avatar, dynamics;
   std::vector<int> viewSize{1280, 720};
   uint64_t seed = 1;
+  std::string tracker;  // "", "aam", "dlib"
 };
 
 void addRunOptions(CLI::App* cmd, RunOptions& o, bool personRequired = false) {
@@ -46,6 +47,10 @@ void addRunOptions(CLI::App* cmd, RunOptions& o, bool personRequired = false) {
       ->capture_default_str();
   cmd->add_option("--seed", o.seed, "Seed of the motion noise (same seed, same motion)")
       ->capture_default_str();
+  cmd->add_option("--tracker", o.tracker,
+                  "aam: the person model's 2.5D AAM fitter (the default with --person), dlib: "
+                  "dlib's landmarks on every frame (the default without)")
+      ->check(CLI::IsMember({"aam", "dlib"}));
 }
 
 void printSummary(const char* mode, const PipelineSummary& s, const RunOptions& o) {
@@ -65,16 +70,34 @@ void printSummary(const char* mode, const PipelineSummary& s, const RunOptions& 
 void run(const char* mode, capture::FrameSource& source, const core::Config& config,
          const RunOptions& o, bool live, CommandContext& context, bool readLayout = false) {
   std::optional<analysis::ExpressionReader> reader;
+  std::shared_ptr<const analysis::PersonModel> person;
   if (!o.person.empty()) {
     auto model = analysis::loadPersonModel(o.person);
     if (!model) return context.fail(model.error().message);
-    auto created = analysis::ExpressionReader::create(
-        std::make_shared<const analysis::PersonModel>(std::move(*model)));
+    person = std::make_shared<const analysis::PersonModel>(std::move(*model));
+    auto created = analysis::ExpressionReader::create(person);
     if (!created) return context.fail(o.person + ": " + created.error().message);
     reader.emplace(std::move(*created));
   }
-  auto tracker = analysis::FaceTracker::create(config.tracker);
+  if (o.tracker == "aam" && !person)
+    return context.fail("--tracker aam needs a person model (--person m.model)", 2);
+  analysis::FitTrackerOptions trackerOptions;
+  // The AAM tracks when the person model can (a 2.5D shape model), unless dlib is asked for.
+  trackerOptions.useAam = o.tracker != "dlib" && person && person->hasShapeModel();
+  if (o.tracker == "aam" && !person->hasShapeModel())
+    return context.fail(o.person + ": person model has no 2.5D shape model (calibrated by an "
+                        "older mimic or with --tracker dlib): calibrate again to track with "
+                        "the AAM");
+  if (person && !person->hasShapeModel() && o.tracker.empty())
+    spdlog::warn("{}: no 2.5D shape model in this person model (calibrate again to track with "
+                 "the AAM); tracking with dlib",
+                 o.person);
+  auto tracker = analysis::FitTracker::create(config.tracker, person, trackerOptions);
   if (!tracker) return context.fail(tracker.error().message);
+  std::fprintf(stderr, "%s: tracker: %s\n", mode,
+               (*tracker)->source() == analysis::FitSource::kAam
+                   ? "2.5D AAM fitter (dlib re-initialises)"
+                   : "dlib shape predictor");
   PipelineOptions options;
   options.reader = reader ? &*reader : nullptr;
   options.readLayout = readLayout;

@@ -33,5 +33,6 @@ void registerReplayCommands(CLI::App& app, CommandContext& context);    // repla
 void registerConfigCommands(CLI::App& app, CommandContext& context);    // config --print
 void registerDynamicsCommands(CLI::App& app, CommandContext& context);  // train/eval-dynamics
 void registerCalibrateCommands(CLI::App& app, CommandContext& context); // calibrate, inspect
+void registerTrackerCommands(CLI::App& app, CommandContext& context);   // eval-tracker
 
 }  // namespace mimic::app

@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   mimic::app::registerConfigCommands(app, context);
   mimic::app::registerDynamicsCommands(app, context);
   mimic::app::registerCalibrateCommands(app, context);
+  mimic::app::registerTrackerCommands(app, context);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

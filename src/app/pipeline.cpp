@@ -27,7 +27,7 @@ struct CapturedFrame {
 
 struct AnalysedFrame {
   capture::FramePtr frame;
-  analysis::FaceObservation face;
+  analysis::FaceFit face;
   analysis::ExpressionReading reading;
   core::StageTimings timings;
 };
@@ -68,7 +68,7 @@ void installInterruptHandlers() {
 }
 
 core::Result<PipelineSummary> runPipeline(capture::FrameSource& source,
-                                          analysis::FaceTracker& tracker,
+                                          analysis::FitTracker& tracker,
                                           const core::Config& config,
                                           const PipelineOptions& options) {
   gInterrupt.store(false);
@@ -118,9 +118,10 @@ core::Result<PipelineSummary> runPipeline(capture::FrameSource& source,
       }
       out.timings = item->timings;
       out.timings.set("track", core::monotonicNowUs() - t0);
-      if (options.reader && out.face.status == analysis::TrackStatus::kOk) {
+      if (options.reader && out.face.ok() &&
+          out.face.appearance.size() == options.reader->model().aam.appearance.numModes()) {
         const int64_t t1 = core::monotonicNowUs();
-        out.reading = options.reader->read(item->frame->bgr, out.face.landmarksPx);
+        out.reading = options.reader->readAppearance(out.face.appearance);
         out.timings.set("read", core::monotonicNowUs() - t1);
       }
       out.frame = std::move(item->frame);
@@ -195,7 +196,7 @@ core::Result<PipelineSummary> runPipeline(capture::FrameSource& source,
       }
     }
     ++summary.framesProcessed;
-    if (item.face.status == analysis::TrackStatus::kOk) ++summary.framesTracked;
+    if (item.face.ok()) ++summary.framesTracked;
     if (item.reading.valid) ++summary.framesRead;
   }
   captureThread.join();

@@ -1,6 +1,6 @@
-// The pipeline: capture thread -> analysis thread (track, and with a person model AAM
-// projection + manifold reading) -> main thread (Presenter: motion models, avatar, composed
-// view, sinks; trace).
+// The pipeline: capture thread -> analysis thread (FitTracker: the 2.5D AAM fit, or dlib,
+// -> FaceFit; with a person model the manifold reading of its appearance vector) -> main thread
+// (Presenter: motion models, avatar, composed view, sinks; trace).
 //
 // Live runs use latest-wins mailboxes (a slow stage drops frames, never adds latency);
 // replay runs use blocking bounded queues (nothing dropped, deterministic output). Every
@@ -13,7 +13,7 @@
 #include <optional>
 #include <string>
 
-#include "analysis/face_tracker.h"
+#include "analysis/fitting/fit_tracker.h"
 #include "analysis/person_model/expression_reader.h"
 #include "capture/frame_source.h"
 #include "core/config.h"
@@ -51,7 +51,7 @@ struct PipelineSummary {
 // run could not start or an output could not be written; a broken source is reported in the
 // summary, after every frame it delivered was processed and the outputs were completed.
 core::Result<PipelineSummary> runPipeline(capture::FrameSource& source,
-                                          analysis::FaceTracker& tracker,
+                                          analysis::FitTracker& tracker,
                                           const core::Config& config,
                                           const PipelineOptions& options);
 

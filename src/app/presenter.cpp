@@ -125,7 +125,7 @@ void Presenter::updateManifold(const analysis::ExpressionReading& reading) {
 }
 
 core::Result<void> Presenter::present(const capture::Frame& frame,
-                                      const analysis::FaceObservation& face,
+                                      const analysis::FaceFit& face,
                                       const analysis::ExpressionReading& reading, double fps,
                                       double latencyMs) {
   if (window_) {
@@ -160,7 +160,11 @@ core::Result<void> Presenter::present(const capture::Frame& frame,
   in.avatarBgr = renderer_ ? &avatarImage_ : nullptr;
   in.manifold = &disk_;
   in.hud = {fps, latencyMs, options_.source};
-  in.trackerStatus = std::string(face.status == analysis::TrackStatus::kOk ? "tracking" : "lost") +
+  // The tracker in use and its state: "aam: tracking", "dlib: lost", "aam: not converged".
+  in.trackerStatus = std::string(analysis::toString(face.source)) + ": " +
+                     (face.ok() ? "tracking"
+                      : face.status == analysis::FitStatus::kLost ? "lost"
+                                                                  : "not converged") +
                      "   mode: " + controller_.modeText();
   in.faceInset = control ? &faceInset_ : nullptr;
   in.helpLines = &ViewController::helpLines();

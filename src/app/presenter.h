@@ -15,7 +15,7 @@
 #include <optional>
 #include <string>
 
-#include "analysis/face_observation.h"
+#include "analysis/fitting/face_fit.h"
 #include "analysis/person_model/expression_reader.h"
 #include "app/avatar_driver.h"
 #include "app/view_controller.h"
@@ -50,7 +50,7 @@ class Presenter {
       const PresenterOptions& options, const analysis::ExpressionReader* reader);
   ~Presenter();
 
-  core::Result<void> present(const capture::Frame& frame, const analysis::FaceObservation& face,
+  core::Result<void> present(const capture::Frame& frame, const analysis::FaceFit& face,
                              const analysis::ExpressionReading& reading, double fps,
                              double latencyMs);
   bool closeRequested();

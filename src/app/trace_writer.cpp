@@ -1,6 +1,7 @@
 #include "app/trace_writer.h"
 
 #include <cerrno>
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 
@@ -47,18 +48,20 @@ TraceWriter::~TraceWriter() {
   }
 }
 
-void TraceWriter::write(const analysis::FaceObservation& face, const core::StageTimings& timings,
+void TraceWriter::write(const analysis::FaceFit& face, const core::StageTimings& timings,
                         const Manifold* manifold) {
   // Hand-formatted (not a JSON DOM) to stay allocation-free per frame; the fields are numbers
   // and fixed words, so no escaping is needed.
-  char buf[64];
+  char buf[96];
   line_.clear();
   line_ += "{\"seq\":";
   line_ += std::to_string(face.seq);
   line_ += ",\"ts_us\":";
   line_ += std::to_string(face.timestampUs);
-  const bool ok = face.status == analysis::TrackStatus::kOk;
-  line_ += ok ? ",\"status\":\"ok\",\"landmarks\":[" : ",\"status\":\"lost\",\"landmarks\":[";
+  const bool ok = face.ok();
+  line_ += ",\"status\":\"";
+  line_ += analysis::toString(face.status);
+  line_ += "\",\"landmarks\":[";
   if (ok) {
     for (int i = 0; i < analysis::kNumLandmarks; ++i) {
       std::snprintf(buf, sizeof buf, "%s[%.2f,%.2f]", i ? "," : "", face.landmarksPx[i].x,
@@ -68,6 +71,23 @@ void TraceWriter::write(const analysis::FaceObservation& face, const core::Stage
   }
   line_ += "],\"detector_ran\":";
   line_ += face.detectorRan ? "true" : "false";
+  if (ok) {
+    std::snprintf(buf, sizeof buf, ",\"pose\":{\"yaw\":%.2f,\"pitch\":%.2f,\"roll\":%.2f}",
+                  face.headPose.yawDeg, face.headPose.pitchDeg, face.headPose.rollDeg);
+    line_ += buf;
+    if (face.appearance.size() > 0) {
+      line_ += ",\"appearance\":[";
+      for (Eigen::Index i = 0; i < face.appearance.size(); ++i) {
+        std::snprintf(buf, sizeof buf, "%s%.5g", i ? "," : "", face.appearance(i));
+        line_ += buf;
+      }
+      line_ += "]";
+    }
+  }
+  std::snprintf(buf, sizeof buf, ",\"fit\":{\"residual\":%.4f,\"iterations\":%d,\"source\":\"%s\"}",
+                std::isfinite(face.residual) ? face.residual : -1.f, face.iterations,
+                analysis::toString(face.source));
+  line_ += buf;
   line_ += ",\"timings_us\":{";
   bool first = true;
   for (const auto& entry : timings) {

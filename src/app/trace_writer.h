@@ -1,7 +1,11 @@
 // Writes the per-frame trace: one JSON object per processed frame (JSON Lines).
 //
-//   {"seq":..,"ts_us":..,"status":"ok|lost","landmarks":[[x,y] x68],"detector_ran":..,
-//    "timings_us":{...}}
+//   {"seq":..,"ts_us":..,"status":"ok|lost|not_converged","landmarks":[[x,y] x68],
+//    "detector_ran":..,"pose":{"yaw":..,"pitch":..,"roll":..},"appearance":[c...],
+//    "fit":{"residual":..,"iterations":..,"source":"aam|dlib"},"timings_us":{...}}
+// landmarks are empty unless status is ok; pose (degrees, renderer convention of
+// analysis/fitting/head_pose.h) only when ok; appearance (the pose-free appearance vector) only
+// with a person model; fit.residual is -1 when the fitter found no texture to fit.
 // With a person model (read, or replay --person), also
 //   "manifold":{"point":[x,y],"radius":..,"nearest":i,"label":"..","error":..}
 // (disk coordinates; nearest -1 and label "" at the neutral), or "manifold":null when the face
@@ -16,7 +20,7 @@
 #include <string>
 #include <string_view>
 
-#include "analysis/face_observation.h"
+#include "analysis/fitting/face_fit.h"
 #include "core/error.h"
 #include "core/stage_timings.h"
 
@@ -35,7 +39,7 @@ class TraceWriter {
     int nearest = -1;
     std::string_view label;
   };
-  void write(const analysis::FaceObservation& face, const core::StageTimings& timings,
+  void write(const analysis::FaceFit& face, const core::StageTimings& timings,
              const Manifold* manifold = nullptr);
 
   // Flushes and renames the trace into place.

@@ -25,12 +25,12 @@ constexpr Contour kContours[] = {
 
 }  // namespace
 
-void drawLandmarkOverlay(const cv::Mat& frame, const analysis::FaceObservation& face,
+void drawLandmarkOverlay(const cv::Mat& frame, const analysis::FaceFit& face,
                          const HudInfo& hud, cv::Mat& canvas, bool drawStatus) {
   frame.copyTo(canvas);
   const double scale = std::max(1.0, canvas.cols / 640.0);
   const int thickness = std::max(1, static_cast<int>(scale));
-  const bool ok = face.status == analysis::TrackStatus::kOk;
+  const bool ok = face.ok();
   if (ok) {
     const cv::Scalar line(80, 200, 255), dot(40, 255, 40);
     for (const Contour& c : kContours) {

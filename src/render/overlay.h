@@ -7,7 +7,7 @@
 #include <opencv2/core/mat.hpp>
 #include <string>
 
-#include "analysis/face_observation.h"
+#include "analysis/fitting/face_fit.h"
 
 namespace mimic::render {
 
@@ -19,7 +19,7 @@ struct HudInfo {
 
 // Copies `frame` into `canvas` and draws the 68 landmarks joined along the iBUG contours
 // (jaw, brows, nose, eyes, lips), and (drawStatus) the tracker status and the HUD line.
-void drawLandmarkOverlay(const cv::Mat& frame, const analysis::FaceObservation& face,
+void drawLandmarkOverlay(const cv::Mat& frame, const analysis::FaceFit& face,
                          const HudInfo& hud, cv::Mat& canvas, bool drawStatus = true);
 
 }  // namespace mimic::render

@@ -5,12 +5,15 @@
 // mirrored mapping would put a left smile on the right).
 #include <gtest/gtest.h>
 
+#include "analysis/fitting/face_template_3d.h"
+
 #include <cmath>
 
 #include "app/avatar_driver.h"
 #include "avatar/model/default_head.h"
 #include "avatar/motion/dynamics_params.h"
 #include "../render/render_test_support.h"
+#include "avatar_landmarks.h"
 
 namespace mimic::app {
 namespace {
@@ -38,23 +41,14 @@ class AvatarDriverTest : public render::testing::GlTest {
   }
 
   // The avatar's landmarks as the tracker would report them for a render at `weights`, `head`.
-  analysis::FaceObservation landmarksOf(const std::vector<float>& weights, render::HeadRotation head) {
+  analysis::FaceFit landmarksOf(const std::vector<float>& weights, render::HeadRotation head) {
     renderer_->render(weights, head);  // sets the camera and head used by project()
-    analysis::FaceObservation face;
-    face.status = analysis::TrackStatus::kOk;
-    // Rest positions plus the weighted morph deltas of each landmark vertex.
-    for (int i = 0; i < analysis::kNumLandmarks; ++i) {
-      const avatar::VertexRef& v = model_->landmarks[i];
-      const avatar::Primitive& p = model_->meshes[v.mesh].primitives[v.primitive];
-      std::array<float, 3> local = {p.positions[3 * v.vertex], p.positions[3 * v.vertex + 1],
-                                    p.positions[3 * v.vertex + 2]};
-      for (const avatar::MorphTarget& t : p.targets)
-        for (int k = 0; k < 3; ++k) local[k] += weights[t.channel] * t.positionDelta[3 * v.vertex + k];
-      const avatar::Node* node = model_->nodeOfMesh(v.mesh);
-      const std::array<float, 3> world = node ? avatar::transformPoint(node->world, local) : local;
-      const auto px = renderer_->project(world);
-      face.landmarksPx[i] = {px[0], px[1]};
-    }
+    analysis::FaceFit face;
+    face.status = analysis::FitStatus::kOk;
+    face.landmarksPx = mimic::testing::projectedLandmarks(*model_, *renderer_, weights);
+    // The pose as the tracker reports it without a person model: the generic template (the
+    // default head's own landmarks) fitted to the points.
+    face.headPose = analysis::estimateHeadPose(face.landmarksPx);
     return face;
   }
 
@@ -96,9 +90,9 @@ TEST_F(AvatarDriverTest, FollowsARenderedExpressionOnTheRightSide) {
   auto driver = AvatarDriver::create(*model_, dynamics_, 7);
   ASSERT_TRUE(driver) << driver.error().message;
   driver->setNoise(false);
-  const analysis::FaceObservation neutral = landmarksOf(weightsWith({}), {});
+  const analysis::FaceFit neutral = landmarksOf(weightsWith({}), {});
   driver->setPersonNeutral(neutral.landmarksPx);
-  const analysis::FaceObservation smile =
+  const analysis::FaceFit smile =
       landmarksOf(weightsWith({{"mouthSmileLeft", 0.8f}, {"jawOpen", 0.35f}}), {});
   for (int i = 0; i < 50; ++i) {  // 2 s at 25 fps: the motion models settle
     driver->observe(smile);
@@ -125,22 +119,23 @@ TEST_F(AvatarDriverTest, HeadRotationHasTheSignsAndRoughSizeOfTheRenderedOne) {
                                            render::HeadRotation{0, 0, 0.25f}}) {
     auto driver = AvatarDriver::create(*model_, dynamics_, 7);
     ASSERT_TRUE(driver);
-    const analysis::FaceObservation front = landmarksOf(weightsWith({}), {});
+    const analysis::FaceFit front = landmarksOf(weightsWith({}), {});
     driver->observe(front);  // the rest pose the rotation is measured from
     driver->step(0.04);
-    const analysis::FaceObservation turned = landmarksOf(weightsWith({}), truth);
+    const analysis::FaceFit turned = landmarksOf(weightsWith({}), truth);
     for (int i = 0; i < 25; ++i) {
       driver->observe(turned);
       driver->step(0.04);
     }
     const render::HeadRotation got = driver->head();
-    SCOPED_TRACE(testing::Message() << "truth " << truth.yawRad << " " << truth.pitchRad << " "
+    SCOPED_TRACE(::testing::Message() << "truth " << truth.yawRad << " " << truth.pitchRad << " "
                                     << truth.rollRad << " got " << got.yawRad << " "
                                     << got.pitchRad << " " << got.rollRad);
-    // Weak-perspective template fit against a generic template: signs exact, sizes within 50%.
+    // Weak-perspective fit of the avatar's own landmark template to a perspective render:
+    // signs exact, sizes within 20 % (the perspective of the render camera is not modelled).
     auto check = [](float t, float g) {
-      if (t == 0) return std::abs(g) < 0.12f;
-      return g * t > 0 && std::abs(g) > 0.5f * std::abs(t) && std::abs(g) < 1.5f * std::abs(t);
+      if (t == 0) return std::abs(g) < 0.05f;
+      return g * t > 0 && std::abs(g) > 0.8f * std::abs(t) && std::abs(g) < 1.2f * std::abs(t);
     };
     EXPECT_TRUE(check(truth.yawRad, got.yawRad));
     EXPECT_TRUE(check(truth.pitchRad, got.pitchRad));

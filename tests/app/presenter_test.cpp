@@ -84,7 +84,7 @@ class PresenterTest : public ::testing::Test {
     ASSERT_TRUE(p) << p.error().message;
     presenter_ = std::move(*p);
     frame_.bgr = cv::Mat(480, 640, CV_8UC3, cv::Scalar(90, 110, 130));
-    face_.status = analysis::TrackStatus::kOk;
+    face_.status = analysis::FitStatus::kOk;
     const analysis::Landmarks n = analysis::syntheticFrontalFace();
     for (int i = 0; i < 68; ++i) face_.landmarksPx[i] = cv::Point2f(320, 240) + 4.0f * n[i];
   }
@@ -109,7 +109,7 @@ class PresenterTest : public ::testing::Test {
   static analysis::ExpressionReader* reader_;
   std::unique_ptr<Presenter> presenter_;
   capture::Frame frame_;
-  analysis::FaceObservation face_;
+  analysis::FaceFit face_;
 };
 analysis::ExpressionReader* PresenterTest::reader_ = nullptr;
 

@@ -65,7 +65,7 @@ inline analysis::PersonModel syntheticPersonModel() {
   analysis::PersonModel m;
   auto add = [&](Landmarks face) {
     for (cv::Point2f& p : face) p = centre + kScale * (p + cv::Point2f(jitter(rng), jitter(rng)));
-    samples.push_back({image, face});
+    samples.push_back({image, face, {}});
     m.corpusSeq.push_back(static_cast<int64_t>(m.corpusSeq.size()) * 2);
   };
   for (int i = 0; i < 12; ++i) add(neutral);

@@ -11,13 +11,20 @@ namespace {
 
 namespace fs = std::filesystem;
 
-analysis::FaceObservation sampleFace(int64_t seq, bool ok) {
-  analysis::FaceObservation face;
+analysis::FaceFit sampleFace(int64_t seq, bool ok) {
+  analysis::FaceFit face;
   face.seq = seq;
   face.timestampUs = 1000 * seq + 7;
-  face.status = ok ? analysis::TrackStatus::kOk : analysis::TrackStatus::kLost;
+  face.status = ok ? analysis::FitStatus::kOk : analysis::FitStatus::kLost;
   for (int i = 0; i < analysis::kNumLandmarks; ++i)
     face.landmarksPx[i] = cv::Point2f(i * 1.25f, 100.5f - i);
+  face.source = analysis::FitSource::kAam;
+  face.headPose.yawDeg = 12.5f;
+  face.headPose.pitchDeg = -3.25f;
+  face.headPose.rollDeg = 1.5f;
+  face.appearance = Eigen::Vector3f(0.5f, -1.25f, 2.0f);
+  face.residual = 0.125f;
+  face.iterations = 7;
   return face;
 }
 
@@ -31,6 +38,9 @@ TEST(TraceWriter, WritesValidJsonLinesAndAppearsOnlyWhenFinished) {
   timings.set("track", 3456);
   writer->write(sampleFace(0, true), timings);
   writer->write(sampleFace(1, false), timings);
+  analysis::FaceFit notConverged = sampleFace(2, true);
+  notConverged.status = analysis::FitStatus::kNotConverged;
+  writer->write(notConverged, timings);
   EXPECT_FALSE(fs::exists(path)) << "the trace is only renamed into place by finish()";
   ASSERT_TRUE(writer->finish().has_value());
   ASSERT_TRUE(fs::exists(path));
@@ -48,10 +58,24 @@ TEST(TraceWriter, WritesValidJsonLinesAndAppearsOnlyWhenFinished) {
   EXPECT_DOUBLE_EQ(first["landmarks"][4][1].get<double>(), 96.5);
   EXPECT_EQ(first["timings_us"]["capture"], 12);
   EXPECT_EQ(first["timings_us"]["track"], 3456);
+  EXPECT_DOUBLE_EQ(first["pose"]["yaw"].get<double>(), 12.5);
+  EXPECT_DOUBLE_EQ(first["pose"]["pitch"].get<double>(), -3.25);
+  EXPECT_DOUBLE_EQ(first["pose"]["roll"].get<double>(), 1.5);
+  ASSERT_EQ(first["appearance"].size(), 3u);
+  EXPECT_DOUBLE_EQ(first["appearance"][1].get<double>(), -1.25);
+  EXPECT_DOUBLE_EQ(first["fit"]["residual"].get<double>(), 0.125);
+  EXPECT_EQ(first["fit"]["iterations"], 7);
+  EXPECT_EQ(first["fit"]["source"], "aam");
   ASSERT_TRUE(std::getline(in, line));
   auto second = nlohmann::json::parse(line);
   EXPECT_EQ(second["status"], "lost");
   EXPECT_TRUE(second["landmarks"].empty());
+  EXPECT_FALSE(second.contains("pose"));
+  EXPECT_FALSE(second.contains("appearance"));
+  ASSERT_TRUE(std::getline(in, line));
+  auto third = nlohmann::json::parse(line);
+  EXPECT_EQ(third["status"], "not_converged");
+  EXPECT_TRUE(third["landmarks"].empty()) << "only ok frames carry landmarks";
   EXPECT_FALSE(std::getline(in, line));
 }
 

@@ -57,7 +57,7 @@ TEST(LandmarkTrack, ErrorsNameFileAndLine) {
       {"{\"ts_us\":1.5,\"status\":\"ok\"}", "dir/t.jsonl:1: \"ts_us\" is not an integer"},
       {"{\"ts_us\":5}", "dir/t.jsonl:1: missing \"status\""},
       {"{\"ts_us\":5,\"status\":\"gone\"}",
-       "dir/t.jsonl:1: \"status\" must be \"ok\" or \"lost\", got \"gone\""},
+       "dir/t.jsonl:1: \"status\" must be \"ok\", \"lost\" or \"not_converged\", got \"gone\""},
       {"{\"ts_us\":5,\"status\":\"ok\",\"landmarks\":[[1,2],[3,4]]}",
        "dir/t.jsonl:1: \"landmarks\" must hold 68 points, got 2"},
       {"{\"ts_us\":5,\"status\":\"ok\"}", "dir/t.jsonl:1: missing \"landmarks\""},

@@ -43,8 +43,10 @@ core::Result<LandmarkTrack> parseLandmarkTrack(std::istream& in, const std::stri
                         std::to_string(track.timestampsUs.back()));
     const auto status = j.find("status");
     if (status == j.end()) return core::fail(where(source, lineNo) + "missing \"status\"");
-    if (!status->is_string() || (*status != "ok" && *status != "lost"))
-      return core::fail(where(source, lineNo) + "\"status\" must be \"ok\" or \"lost\", got " +
+    if (!status->is_string() ||
+        (*status != "ok" && *status != "lost" && *status != "not_converged"))
+      return core::fail(where(source, lineNo) +
+                        "\"status\" must be \"ok\", \"lost\" or \"not_converged\", got " +
                         status->dump());
     const bool ok = *status == "ok";
     Shape68 shape;

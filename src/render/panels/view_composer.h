@@ -15,7 +15,7 @@
 #include <string>
 #include <vector>
 
-#include "analysis/face_observation.h"
+#include "analysis/fitting/face_fit.h"
 #include "render/overlay.h"
 #include "render/panels/manifold_widget.h"
 
@@ -29,7 +29,7 @@ struct ViewToggles {
 
 struct ViewInput {
   const cv::Mat* cameraBgr = nullptr;             // may be null (panel shows "no camera")
-  const analysis::FaceObservation* face = nullptr;
+  const analysis::FaceFit* face = nullptr;
   const cv::Mat* avatarBgr = nullptr;             // rendered avatar, any size (scaled to fit)
   const ManifoldWidgetState* manifold = nullptr;  // null hides the widget
   HudInfo hud;
