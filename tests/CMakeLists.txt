@@ -22,3 +22,6 @@ mimic_module_tests(analysis mimic::analysis)
 mimic_module_tests(avatar mimic::avatar)
 mimic_module_tests(render mimic::render)
 mimic_module_tests(app mimic_app dlib::dlib)  # dlib: tests compare with dlib run directly
+# The CI skip policy of scripts/test (scripts/check-skips) on hand-written ctest logs.
+add_test(NAME Scripts.CheckSkips COMMAND bash ${CMAKE_SOURCE_DIR}/tests/scripts/check_skips_test.sh)
+set_tests_properties(Scripts.CheckSkips PROPERTIES LABELS scripts)

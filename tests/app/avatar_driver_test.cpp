@@ -1,8 +1,9 @@
-// AvatarDriver and LandmarkRetargeter against ground truth made with the avatar itself: the
+// AvatarDriver (and its LandmarkRetargeter) against ground truth made with the avatar itself: the
 // default head is rendered at known morph weights and head rotations, its 68 landmark vertices
 // are projected with the renderer's camera, and those 2D points are fed in as a tracked face.
 // What comes back must be the weights and rotation that made them (on the right side: a
-// mirrored mapping would put a left smile on the right).
+// mirrored mapping would put a left smile on the right). The retargeter's solve alone, which
+// needs no GL, is tested in tests/avatar/landmark_retarget_test.cpp.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -73,24 +74,6 @@ class AvatarDriverTest : public render::testing::GlTest {
   avatar::DynamicsParams dynamics_;
 };
 avatar::AvatarModel* AvatarDriverTest::model_ = nullptr;
-
-TEST_F(AvatarDriverTest, RetargeterRecoversWeightsFromExactDisplacements) {
-  // Straight from the basis: displacement = B w must give back w (the solve itself).
-  auto r = avatar::LandmarkRetargeter::create(*model_);
-  ASSERT_TRUE(r) << r.error().message;
-  const std::vector<float> truth = weightsWith({{"jawOpen", 0.5f}, {"mouthSmileLeft", 0.7f},
-                                               {"browInnerUp", 0.4f}, {"eyeBlinkRight", 0.9f}});
-  avatar::Shape68 d;
-  d.fill(Eigen::Vector2d::Zero());  // Eigen vectors are not zero-initialised
-  for (int m = 0; m < avatar::kMarkers; ++m)
-    for (size_t c = 0; c < truth.size(); ++c) d[m] += truth[c] * r->basis(static_cast<int>(c), m);
-  std::vector<float> out(truth.size());
-  for (int i = 0; i < 20; ++i) r->solve(d, out);  // warm-started sweeps converge
-  for (const char* name : {"jawOpen", "mouthSmileLeft", "browInnerUp", "eyeBlinkRight"})
-    EXPECT_NEAR(out[*model_->findChannel(name)], truth[*model_->findChannel(name)], 0.1) << name;
-  EXPECT_LT(out[*model_->findChannel("mouthSmileRight")], 0.2);
-  EXPECT_LT(out[*model_->findChannel("eyeBlinkLeft")], 0.2);
-}
 
 TEST_F(AvatarDriverTest, FollowsARenderedExpressionOnTheRightSide) {
   auto driver = AvatarDriver::create(*model_, dynamics_, 7);
