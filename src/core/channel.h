@@ -68,14 +68,25 @@ class Channel {
     return items_.size();
   }
 
+  // Callers blocked right now in push() (queue full) or pop()/popFor() (empty): counted from
+  // when they find they must wait until they are woken with what they waited for. Lets tests
+  // prove a caller was blocked without sleeping.
+  int waiting() const {
+    std::lock_guard lock(mutex_);
+    return waiting_;
+  }
+
  protected:
   PopStatus popUntil(T& out, std::chrono::steady_clock::time_point deadline) {
     std::unique_lock lock(mutex_);
     auto ready = [&] { return !items_.empty() || closed_; };
-    if (deadline == std::chrono::steady_clock::time_point::max()) {
-      notEmpty_.wait(lock, ready);
-    } else if (!notEmpty_.wait_until(lock, deadline, ready)) {
-      return PopStatus::kTimeout;
+    if (!ready()) {
+      ++waiting_;
+      const bool woken = deadline == std::chrono::steady_clock::time_point::max()
+                             ? (notEmpty_.wait(lock, ready), true)
+                             : notEmpty_.wait_until(lock, deadline, ready);
+      --waiting_;
+      if (!woken) return PopStatus::kTimeout;
     }
     if (items_.empty()) return PopStatus::kClosed;
     out = std::move(items_.front());
@@ -91,6 +102,7 @@ class Channel {
   std::deque<T> items_;
   bool closed_ = false;
   uint64_t dropped_ = 0;
+  int waiting_ = 0;
 };
 
 // Live mode: capacity one, a new item replaces an unread one (counted in dropped()), push
@@ -124,7 +136,12 @@ class BoundedQueue final : public Channel<T> {
   bool push(T item) override {
     {
       std::unique_lock lock(this->mutex_);
-      this->notFull_.wait(lock, [&] { return this->items_.size() < capacity_ || this->closed_; });
+      auto room = [&] { return this->items_.size() < capacity_ || this->closed_; };
+      if (!room()) {
+        ++this->waiting_;
+        this->notFull_.wait(lock, room);
+        --this->waiting_;
+      }
       if (this->closed_) return false;
       this->items_.push_back(std::move(item));
     }

@@ -1,11 +1,16 @@
 // Motion models on real recordings (issue 4): traces are made by the mimic binary itself
 // (`mimic replay --headless --trace`) from three short recordings of ../shared/recordings, so
-// the test runs on a fresh machine; they are cached in MIMIC_TEST_TMP/traces. About 30 s
-// the first time (dlib tracking of 760 frames), a few seconds afterwards.
+// the test runs on a fresh machine; they are cached in MIMIC_TEST_TMP/traces/<key>, the key a
+// hash of the sources that decide what the traces contain (traceSourcesKey), so changing the
+// tracker, the fitting, the decoding or the trace writer makes new traces. About 30 s the first
+// time (dlib tracking of 760 frames), a few seconds afterwards.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <unistd.h>
 
 #include "avatar/motion/dynamics_evaluation.h"
@@ -17,6 +22,36 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// FNV-1a (64 bit) over the path and content of every source that `mimic replay --trace` output
+// depends on: the tracker and fitting (src/analysis), decoding (src/capture), core, the
+// pipeline, replay command and trace writer, and the configuration defaults. Hex, 16 digits.
+std::string traceSourcesKey() {
+  const fs::path root = MIMIC_SOURCE_DIR;
+  std::vector<fs::path> files;
+  for (const char* dir : {"src/analysis", "src/capture", "src/core", "config"})
+    for (const auto& e : fs::recursive_directory_iterator(root / dir))
+      if (e.is_regular_file()) files.push_back(e.path());
+  for (const auto& e : fs::directory_iterator(root / "src/app")) {
+    const std::string name = e.path().filename().string();
+    if (name.starts_with("pipeline.") || name.starts_with("trace_writer.") ||
+        name == "cmd_replay.cpp")
+      files.push_back(e.path());
+  }
+  std::sort(files.begin(), files.end());
+  uint64_t h = 1469598103934665603ull;
+  auto add = [&](const std::string& bytes) {
+    for (unsigned char c : bytes) h = (h ^ c) * 1099511628211ull;
+  };
+  for (const fs::path& f : files) {
+    add(fs::relative(f, root).generic_string());
+    std::ifstream in(f, std::ios::binary);
+    add(std::string(std::istreambuf_iterator<char>(in), {}));
+  }
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+  return buf;
+}
+
 // Returns the trace of a shared recording, making it with MIMIC_BINARY when missing; "" when it
 // cannot be made (the reason in *why).
 std::string traceFor(const std::string& video, std::string* why) {
@@ -25,7 +60,8 @@ std::string traceFor(const std::string& video, std::string* why) {
     *why = src.string() + " is missing";
     return "";
   }
-  const fs::path dir = fs::path(MIMIC_TEST_TMP) / "traces";
+  static const std::string key = traceSourcesKey();
+  const fs::path dir = fs::path(MIMIC_TEST_TMP) / "traces" / key;
   fs::create_directories(dir);
   const fs::path trace = dir / (src.stem().string() + ".jsonl");
   if (fs::exists(trace)) return trace.string();

@@ -12,6 +12,18 @@ namespace {
 
 using namespace std::chrono_literals;
 
+// Waits (bounded: 10 s) until `n` callers are blocked inside the channel. The channel counts a
+// caller only once it has found that it must wait, so this proves the caller was blocked.
+template <class T>
+bool waitForBlocked(const Channel<T>& c, int n) {
+  const auto deadline = std::chrono::steady_clock::now() + 10s;
+  while (c.waiting() < n) {
+    if (std::chrono::steady_clock::now() > deadline) return false;
+    std::this_thread::yield();
+  }
+  return c.waiting() == n;
+}
+
 TEST(BoundedQueue, DeliversInOrderAndNeverDrops) {
   BoundedQueue<int> queue(3);
   constexpr int kCount = 20000;
@@ -36,12 +48,13 @@ TEST(BoundedQueue, PushBlocksWhileFullUntilPopped) {
     queue.push(3);
     pushed = true;
   });
-  std::this_thread::sleep_for(50ms);
+  ASSERT_TRUE(waitForBlocked(queue, 1)) << "push into a full queue must block";
   EXPECT_FALSE(pushed.load()) << "push into a full queue must block";
   EXPECT_EQ(queue.size(), 2u);
   EXPECT_EQ(queue.pop(), 1);
   producer.join();
   EXPECT_TRUE(pushed.load());
+  EXPECT_EQ(queue.waiting(), 0);
   EXPECT_EQ(queue.pop(), 2);
   EXPECT_EQ(queue.pop(), 3);
 }
@@ -61,7 +74,8 @@ TEST(BoundedQueue, CloseWakesBlockedProducerAndConsumer) {
     popResult = empty.pop();
     ++woken;
   });
-  std::this_thread::sleep_for(30ms);
+  ASSERT_TRUE(waitForBlocked(full, 1));
+  ASSERT_TRUE(waitForBlocked(empty, 1));
   EXPECT_EQ(woken.load(), 0);
   full.close();
   empty.close();
@@ -87,6 +101,7 @@ TEST(Channel, PopForTimesOutThenSeesItemThenClosure) {
   BoundedQueue<int> queue(1);
   int out = 0;
   EXPECT_EQ(queue.popFor(out, 5ms), PopStatus::kTimeout);
+  EXPECT_EQ(queue.waiting(), 0) << "a timed-out wait is no longer counted";
   queue.push(5);
   EXPECT_EQ(queue.popFor(out, 5ms), PopStatus::kItem);
   EXPECT_EQ(out, 5);
@@ -133,10 +148,11 @@ TEST(LatestMailbox, CloseWakesWaitingConsumer) {
   LatestMailbox<int> box;
   std::optional<int> result = 1;
   std::thread consumer([&] { result = box.pop(); });
-  std::this_thread::sleep_for(20ms);
+  ASSERT_TRUE(waitForBlocked(box, 1));
   box.close();
   consumer.join();
   EXPECT_FALSE(result.has_value());
+  EXPECT_EQ(box.waiting(), 0);
 }
 
 }  // namespace

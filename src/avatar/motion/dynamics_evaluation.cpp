@@ -9,33 +9,6 @@ namespace mimic::avatar {
 
 namespace {
 
-// RMS over the samples after the switch of (pred - reference) / amplitude.
-double transitionError(const StepRecord& r, const std::vector<double>& pred,
-                       const std::vector<double>& reference) {
-  double sum = 0;
-  int n = 0;
-  for (size_t k = r.history; k < reference.size(); ++k, ++n) {
-    const double d = (pred[k] - reference[k]) / r.amplitude;
-    sum += std::isfinite(d) ? d * d : 1e6;
-  }
-  return n ? std::sqrt(sum / n) : 0.0;
-}
-
-std::vector<double> interpolate(const StepRecord& r, double start, double target, int duration,
-                                bool smooth) {
-  std::vector<double> out(r.y.size());
-  for (size_t k = 0; k < out.size(); ++k) {
-    if (static_cast<int>(k) < r.history) {
-      out[k] = r.y[k];
-      continue;
-    }
-    double t = std::clamp((static_cast<double>(k) - r.switchIndex) / duration, 0.0, 1.0);
-    if (smooth) t = t * t * (3 - 2 * t);
-    out[k] = start + (target - start) * t;
-  }
-  return out;
-}
-
 struct Fold {
   std::string name;
   std::vector<LandmarkTrack> train, test;
@@ -73,6 +46,47 @@ double rootMean(const std::vector<double>& sq) {
 }
 
 }  // namespace
+
+double transitionError(const StepRecord& r, std::span<const double> pred,
+                       std::span<const double> reference) {
+  double sum = 0;
+  int n = 0;
+  for (size_t k = r.history; k < reference.size(); ++k, ++n) {
+    const double d = (pred[k] - reference[k]) / r.amplitude;
+    sum += std::isfinite(d) ? d * d : 1e6;
+  }
+  return n ? std::sqrt(sum / n) : 0.0;
+}
+
+std::vector<double> interpolatedPrediction(const StepRecord& r, double start, double target,
+                                           int duration, bool smooth) {
+  std::vector<double> out(r.y.size());
+  for (size_t k = 0; k < out.size(); ++k) {
+    if (static_cast<int>(k) < r.history) {
+      out[k] = r.y[k];
+      continue;
+    }
+    double t = std::clamp((static_cast<double>(k) - r.switchIndex) / duration, 0.0, 1.0);
+    if (smooth) t = t * t * (3 - 2 * t);
+    out[k] = start + (target - start) * t;
+  }
+  return out;
+}
+
+OracleSmoothstep oracleSmoothstep(const StepRecord& r, double start, double target,
+                                  std::span<const double> smoothed) {
+  OracleSmoothstep best{0, INFINITY, INFINITY};
+  for (int d = 1; d <= 60; ++d) {
+    const std::vector<double> p = interpolatedPrediction(r, start, target, d, true);
+    const double e = transitionError(r, p, r.y);
+    if (e < best.error) best = {d, e, transitionError(r, p, smoothed)};
+  }
+  return best;
+}
+
+double jitterFloorError(const StepRecord& r) {
+  return transitionError(r, smoothSignal(r.y), r.y);
+}
 
 std::pair<LandmarkTrack, LandmarkTrack> splitTrack(const LandmarkTrack& t, double testFraction) {
   const size_t cut = static_cast<size_t>(std::llround(t.size() * (1.0 - testFraction)));
@@ -234,27 +248,19 @@ core::Result<EvalResult> evaluateDynamics(std::span<const LandmarkTrack> tracks,
       // switch as the models.
       const int duration =
           std::max(1, static_cast<int>(std::lround(hamm->medianDurationS[t.axis] * rate)));
-      c.prediction[2] = interpolate(r, t.startValue, t.targetValue, duration, true);
-      c.prediction[3] = interpolate(r, t.startValue, t.targetValue, duration, false);
+      c.prediction[2] = interpolatedPrediction(r, t.startValue, t.targetValue, duration, true);
+      c.prediction[3] = interpolatedPrediction(r, t.startValue, t.targetValue, duration, false);
       // Zero-phase smoothed recording: the reference without most of the tracker jitter. Its
       // own error against the raw recording estimates the jitter floor no causal predictor can
       // go below.
       const std::vector<double> smooth = smoothSignal(t.y);
       const int bin = amplitudeBin(r.amplitude / hamm->amplitudeScale[t.axis]);
-      const double floorErr = transitionError(r, smooth, r.y);
+      const double floorErr = transitionError(r, smooth, r.y);  // jitterFloorError(r)
       floor.add(floorErr, 0.0, bin);
       // Oracle: smoothstep with the duration that fits this very test transition best. What
       // is left is not a matter of speed: shape, onset and plateau drift, and jitter.
-      double best = INFINITY, bestSmooth = INFINITY;
-      for (int d = 1; d <= 60; ++d) {
-        const std::vector<double> p = interpolate(r, t.startValue, t.targetValue, d, true);
-        const double e = transitionError(r, p, r.y);
-        if (e < best) {
-          best = e;
-          bestSmooth = transitionError(r, p, smooth);
-        }
-      }
-      oracle.add(best, bestSmooth, bin);
+      const OracleSmoothstep best = oracleSmoothstep(r, t.startValue, t.targetValue, smooth);
+      oracle.add(best.error, best.errorVsSmoothed, bin);
       foldFloorSq += floorErr * floorErr;
       for (int m = 0; m < kEvalMethodCount; ++m) {
         c.error[m] = transitionError(r, c.prediction[m], r.y);
