@@ -25,3 +25,6 @@ mimic_module_tests(app mimic_app dlib::dlib)  # dlib: tests compare with dlib ru
 # The CI skip policy of scripts/test (scripts/check-skips) on hand-written ctest logs.
 add_test(NAME Scripts.CheckSkips COMMAND bash ${CMAKE_SOURCE_DIR}/tests/scripts/check_skips_test.sh)
 set_tests_properties(Scripts.CheckSkips PROPERTIES LABELS scripts)
+# The meshopt decoding test compares with libmeshoptimizer called directly.
+find_package(meshoptimizer REQUIRED)
+target_link_libraries(mimic_tests_avatar PRIVATE meshoptimizer::meshoptimizer)
