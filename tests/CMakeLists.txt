@@ -28,3 +28,5 @@ set_tests_properties(Scripts.CheckSkips PROPERTIES LABELS scripts)
 # The meshopt decoding test compares with libmeshoptimizer called directly.
 find_package(meshoptimizer REQUIRED)
 target_link_libraries(mimic_tests_avatar PRIVATE meshoptimizer::meshoptimizer)
+# The loader and retargeter tests read the default avatar that the build writes.
+add_dependencies(mimic_tests_avatar default_avatar)

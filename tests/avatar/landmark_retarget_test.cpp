@@ -3,14 +3,18 @@
 // no GL context can be made.
 #include <gtest/gtest.h>
 
-#include "avatar/model/default_head.h"
+#include "avatar/model/gltf_loader.h"
 #include "avatar/retarget/landmark_retarget.h"
 
 namespace mimic::avatar {
 namespace {
 
 TEST(LandmarkRetargeter, RecoversWeightsFromExactDisplacements) {
-  const AvatarModel model = toAvatarModel(buildDefaultHead());
+  // The default head as the build writes it (assets/default_head.glb; building it in memory
+  // with buildDefaultHead() takes seconds).
+  auto loaded = loadGltf(std::string(MIMIC_TEST_TMP) + "/../assets/default_head.glb");
+  ASSERT_TRUE(loaded) << loaded.error().message;
+  const AvatarModel& model = *loaded;
   auto channel = [&](const char* name) {
     auto c = model.findChannel(name);
     EXPECT_TRUE(c) << name;

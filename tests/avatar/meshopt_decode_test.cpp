@@ -239,8 +239,13 @@ TEST(MeshoptDecode, UnsupportedFilterModeAndBuffersAreNamed) {
               "x.glb: " + kExt + " source buffer 1 is not the GLB binary chunk (not supported)");
   }
   {
+    // Past the end of the chunk as read, though within the decoded data of views 0 and 1
+    // that the decoder appends to it before reaching view 2.
     Synthetic s = makeSynthetic();
     s.doc["bufferViews"][2]["extensions"][kExt]["byteOffset"] = s.bin.size();
+    EXPECT_EQ(errorOf(s.doc, s.bin), "x.glb: " + kExt + " stream lies outside the binary chunk");
+    s.doc["bufferViews"][2]["extensions"][kExt]["byteOffset"] = 0;
+    s.doc["bufferViews"][2]["extensions"][kExt]["byteLength"] = s.bin.size() + 1;
     EXPECT_EQ(errorOf(s.doc, s.bin), "x.glb: " + kExt + " stream lies outside the binary chunk");
   }
   EXPECT_EQ(decodeMeshoptGlb({1, 2, 3}, "x.glb").error().message,
@@ -279,10 +284,13 @@ TEST(MeshoptDecode, FacecapViewsMatchTheLibraryDecodingTheSameStreams) {
     modes.insert(mode + "/" + filter);
     ++compared;
   }
-  EXPECT_GT(compared, 10);
   std::string seen;
   for (const auto& m : modes) seen += m + " ";
   std::printf("facecap: %d compressed views compared (%s)\n", compared, seen.c_str());
+  EXPECT_EQ(compared, 9);  // every compressed view of the file, covering every filter
+  EXPECT_EQ(seen,
+            "ATTRIBUTES/EXPONENTIAL ATTRIBUTES/NONE ATTRIBUTES/OCTAHEDRAL ATTRIBUTES/QUATERNION "
+            "TRIANGLES/NONE ");
 }
 
 }  // namespace

@@ -45,7 +45,9 @@ void expectRuntimeEqualsSimulation(Command command) {
   ASSERT_EQ(static_cast<int>(axes.size()), n);
 
   // Runtime: at rest at 0, then one step per internal period (0.04 s is exactly 40 ms in the
-  // runtime's integer nanoseconds, so each step runs one tick and displays that tick's output).
+  // runtime's integer nanoseconds, so each step runs one tick). At that instant the display
+  // interpolation stands on the previous tick (it moves towards the newest over the next
+  // period: motion_models.h), so after step k displacements() is the output of tick k - 1.
   m->reset();
   std::vector<std::vector<double>> runtime(n, std::vector<double>(kTicks + 1, 0.0));
   std::vector<double> targets(n);
@@ -63,7 +65,8 @@ void expectRuntimeEqualsSimulation(Command command) {
     simulateClosedLoop(model, u, y0, 1, sim);
     const double amp = std::abs(amplitudeOf(i));
     double maxDiff = 0;
-    for (int k = 1; k <= kTicks; ++k) maxDiff = std::max(maxDiff, std::abs(runtime[i][k] - sim[k]));
+    for (int k = 1; k <= kTicks; ++k)
+      maxDiff = std::max(maxDiff, std::abs(runtime[i][k] - sim[k - 1]));
     EXPECT_LE(maxDiff, 1e-12 * amp) << "axis " << i << " (marker " << axes[i]->marker << ")";
     // Not a vacuous comparison: the axis moved and arrived (within 5 % of the amplitude).
     EXPECT_NEAR(sim[kTicks], u[kTicks], 0.05 * amp) << "axis " << i;

@@ -81,6 +81,8 @@ core::Result<std::vector<uint8_t>> decodeMeshoptGlb(const std::vector<uint8_t>& 
     return core::fail(path + ": " + kExt + " with an external buffer is not supported");
   if (!doc.contains("bufferViews") || !doc["bufferViews"].is_array()) return core::fail(path + ": no bufferViews");
 
+  // Streams must lie in the chunk as read, not in the decoded data appended to it below.
+  const size_t chunkSize = bin.size();
   for (auto& view : doc["bufferViews"]) {
     if (!view.contains("extensions") || !view["extensions"].contains(kExt)) continue;
     const json& e = view["extensions"][kExt];
@@ -92,7 +94,7 @@ core::Result<std::vector<uint8_t>> decodeMeshoptGlb(const std::vector<uint8_t>& 
     const size_t stride = e.value("byteStride", size_t{0}), count = e.value("count", size_t{0});
     const std::string mode = e.value("mode", std::string("ATTRIBUTES"));
     const std::string filter = e.value("filter", std::string("NONE"));
-    if (offset + length > bin.size())
+    if (offset > chunkSize || length > chunkSize - offset)
       return core::fail(path + ": " + kExt + " stream lies outside the binary chunk");
     std::vector<uint8_t> out(count * stride);
     const uint8_t* src = bin.data() + offset;
