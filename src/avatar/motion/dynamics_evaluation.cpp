@@ -255,7 +255,7 @@ core::Result<EvalResult> evaluateDynamics(std::span<const LandmarkTrack> tracks,
       // go below.
       const std::vector<double> smooth = smoothSignal(t.y);
       const int bin = amplitudeBin(r.amplitude / hamm->amplitudeScale[t.axis]);
-      const double floorErr = transitionError(r, smooth, r.y);  // jitterFloorError(r)
+      const double floorErr = jitterFloorError(r);  // r.y is t.y: smooth against the raw
       floor.add(floorErr, 0.0, bin);
       // Oracle: smoothstep with the duration that fits this very test transition best. What
       // is left is not a matter of speed: shape, onset and plateau drift, and jitter.
