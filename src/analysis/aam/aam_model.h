@@ -37,7 +37,11 @@ struct AamOptions {
   float shapeVarianceFraction = 0.98f;       // variance kept by the shape PCA
   float textureVarianceFraction = 0.98f;     // ... by the texture PCA
   float appearanceVarianceFraction = 0.98f;  // ... by the combined PCA: gives N_a
-  int referenceWidthPx = 64;  // width of the mean shape in the texture reference frame
+  // Width of the mean shape in the texture reference frame: the fitter's resolution. Measured
+  // with `mimic eval-tracker` (README, tracker figures): 96 instead of 64 cut the fitter's
+  // jitter on pexels_langer_sad_to_joy.mp4 from 0.63 to 0.46 of dlib's, at 1.3x the time per
+  // frame; 128 gave 0.41 at 1.6x.
+  int referenceWidthPx = 96;
   int maxModes = 0;           // cap per PCA (0: none)
 };
 
