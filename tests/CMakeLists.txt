@@ -1,24 +1,42 @@
-# One test binary per module (tests/<module>/*.cpp), labelled by module; GL tests carry "gl".
+# One test binary per module (tests/<module>/*.cpp), labelled by module; GL tests also carry "gl"
+# (`ctest -L gl`): the tests that need an OpenGL context to pass, named by the regular
+# expression given to mimic_module_tests (GL_TESTS, matched against "Suite.Test").
 set(MIMIC_TEST_DEFS MIMIC_SHARED_DIR="${MIMIC_SHARED_DIR}" MIMIC_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
     MIMIC_TEST_TMP="${CMAKE_BINARY_DIR}/test-tmp")
 file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/test-tmp)
 function(mimic_module_tests module)
+  cmake_parse_arguments(PARSE_ARGV 1 arg "" "GL_TESTS" "")
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*.cpp)
   if(NOT sources)
     return()
   endif()
-  add_executable(mimic_tests_${module} ${sources})
-  target_link_libraries(mimic_tests_${module} PRIVATE ${ARGN} GTest::gtest GTest::gmock GTest::gtest_main)
-  target_compile_definitions(mimic_tests_${module} PRIVATE ${MIMIC_TEST_DEFS}
+  set(target mimic_tests_${module})
+  add_executable(${target} ${sources})
+  target_link_libraries(${target} PRIVATE ${arg_UNPARSED_ARGUMENTS} GTest::gtest GTest::gmock GTest::gtest_main)
+  target_compile_definitions(${target} PRIVATE ${MIMIC_TEST_DEFS}
                              MIMIC_BINARY="$<TARGET_FILE:mimic>")
-  if(module STREQUAL "app" OR module STREQUAL "avatar")
-    add_dependencies(mimic_tests_${module} mimic)  # these tests also run the binary
+  if(module STREQUAL "app" OR module STREQUAL "avatar" OR module STREQUAL "render")
+    add_dependencies(${target} mimic)  # these tests also run the binary
   endif()
-  gtest_discover_tests(mimic_tests_${module} PROPERTIES LABELS ${module} DISCOVERY_TIMEOUT 60)
+  gtest_discover_tests(${target} PROPERTIES LABELS ${module} DISCOVERY_TIMEOUT 60)
+  if(arg_GL_TESTS)
+    # Runs in CTest after the discovered tests are added (${target}_TESTS lists their names).
+    set(script ${CMAKE_CURRENT_BINARY_DIR}/${target}_gl_labels.cmake)
+    file(WRITE ${script}
+         "foreach(t IN LISTS ${target}_TESTS)\n"
+         "  if(t MATCHES [==[${arg_GL_TESTS}]==])\n"
+         "    set_tests_properties(\"\${t}\" PROPERTIES LABELS \"${module};gl\")\n"
+         "  endif()\n"
+         "endforeach()\n")
+    set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${script})
+  endif()
 endfunction()
 mimic_module_tests(core mimic::core)
 mimic_module_tests(capture mimic::capture)
 mimic_module_tests(analysis mimic::analysis)
 mimic_module_tests(avatar mimic::avatar)
-mimic_module_tests(render mimic::render)
-mimic_module_tests(app mimic_app dlib::dlib)  # dlib: tests compare with dlib run directly
+# render: everything but the CPU-only composer; app: the render_test_support.h fixture's tests
+# and the replays that check the rendered avatar panel.
+mimic_module_tests(render mimic::render GL_TESTS "^(GlTest|GlContext|DefaultHeadRender|AvatarPreview|HeadlessReplay)\\.")
+mimic_module_tests(app mimic_app dlib::dlib  # dlib: tests compare with dlib run directly
+                   GL_TESTS "^(AvatarDriverTest\\.|ReplaySmile\\.ComposedViewShowsTheCameraLeftAndTheAvatarRight$|Replay\\.SameSeedSameVideoAndAvatarMovesWithTheFace$)")

@@ -2,5 +2,5 @@ file(GLOB_RECURSE MIMIC_RENDER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_
 add_library(mimic_render STATIC ${MIMIC_RENDER_SOURCES})
 add_library(mimic::render ALIAS mimic_render)
 target_link_libraries(mimic_render PUBLIC mimic::avatar mimic::analysis glm::glm
-                      PRIVATE glfw OpenGL::GL)
+                      PRIVATE glfw OpenGL::GL OpenGL::EGL)
 include(${CMAKE_CURRENT_SOURCE_DIR}/gl/link.cmake OPTIONAL)

@@ -59,7 +59,7 @@ class WindowSink final : public FrameSink {
       WindowSink* s = self(w);
       s->events_.push_back({InputEvent::Kind::kMouseMove, 0, s->toImage(x, y)});
     });
-    glfwMakeContextCurrent(window_);
+    makeWindowCurrent(window_);
     glfwSwapInterval(0);  // the pipeline paces itself; vsync would throttle replays
     glGenVertexArrays(1, &vao_);
     glGenTextures(1, &texture_);
@@ -73,7 +73,7 @@ class WindowSink final : public FrameSink {
   }
 
   ~WindowSink() override {
-    glfwMakeContextCurrent(window_);
+    makeWindowCurrent(window_);
     glDeleteTextures(1, &texture_);
     glDeleteVertexArrays(1, &vao_);
     glDeleteProgram(program_);
@@ -84,7 +84,7 @@ class WindowSink final : public FrameSink {
   core::Result<void> show(const cv::Mat& bgr) override {
     if (bgr.size() != size_ || bgr.type() != CV_8UC3)
       return core::fail("window: frame size changed mid-stream");
-    glfwMakeContextCurrent(window_);
+    makeWindowCurrent(window_);
     int fbWidth = 0, fbHeight = 0;
     glfwGetFramebufferSize(window_, &fbWidth, &fbHeight);
     glViewport(0, 0, fbWidth, fbHeight);
@@ -157,7 +157,7 @@ core::Result<std::unique_ptr<FrameSink>> openWindowSink(const std::string& title
     releaseGlfw();
     return core::fail("cannot open a window: " + reason);
   }
-  glfwMakeContextCurrent(window);
+  makeWindowCurrent(window);
   auto program = linkProgram(kVertexShader, kFragmentShader, "window shader");
   if (!program) {
     glfwDestroyWindow(window);

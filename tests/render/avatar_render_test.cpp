@@ -1,6 +1,6 @@
 // GL tests of the avatar renderer: golden images of the default head, GPU morph blending
 // against a CPU-blended reference, the RPM avatar's jawOpen, and the other shared avatars.
-// Skipped (not failed) where no OpenGL 3.3 context can be created.
+// They need an OpenGL 3.3 context, which EGL provides without a display (label "gl").
 #include <algorithm>
 #include <limits>
 
@@ -38,7 +38,7 @@ class DefaultHeadRender : public GlTest {
  protected:
   void SetUp() override {
     GlTest::SetUp();
-    if (IsSkipped()) return;
+    if (HasFatalFailure()) return;
     auto m = avatar::loadGltf(testing::defaultAvatarPath());
     ASSERT_TRUE(m) << m.error().message;
     model_ = std::move(*m);

@@ -1,4 +1,5 @@
-// Shared helpers of the render tests: a GL context fixture that skips cleanly without a display,
+// Shared helpers of the render tests: a GL context fixture (EGL without a display, so it fails
+// rather than skips when no context can be made: the GL tests must run everywhere),
 // the default avatar's path and golden-image comparison.
 #pragma once
 
@@ -30,7 +31,7 @@ class GlTest : public ::testing::Test {
  protected:
   void SetUp() override {
     auto context = GlContext::createHidden();
-    if (!context) GTEST_SKIP() << "no OpenGL context: " << context.error().message;
+    ASSERT_TRUE(context) << "no OpenGL context: " << context.error().message;
     context_ = std::move(*context);
   }
   void TearDown() override { context_.reset(); }

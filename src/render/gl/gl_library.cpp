@@ -1,5 +1,6 @@
 #include "render/gl/gl_library.h"
 
+#include <EGL/egl.h>
 #define GL_GLEXT_PROTOTYPES 1
 #include <GL/glcorearb.h>
 #include <GLFW/glfw3.h>
@@ -34,11 +35,19 @@ std::string lastGlfwError() {
   return description ? description : "unknown GLFW error";
 }
 
+int glfwUsers() { return gUsers; }
+
+void makeWindowCurrent(GLFWwindow* window) {
+  if (eglGetCurrentContext() != EGL_NO_CONTEXT)
+    eglMakeCurrent(eglGetCurrentDisplay(), EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
+  glfwMakeContextCurrent(window);
+}
+
 core::Result<void> acquireGlfw(const std::string& what) {
   if (gUsers == 0 && !glfwInit()) {
     const bool noDisplay = std::getenv("DISPLAY") == nullptr && std::getenv("WAYLAND_DISPLAY") == nullptr;
     return core::fail(what + ": " + lastGlfwError() +
-                      (noDisplay ? " (no display: DISPLAY is not set; run under xvfb-run)" : ""));
+                      (noDisplay ? " (no display: DISPLAY is not set)" : ""));
   }
   ++gUsers;
   return {};

@@ -10,6 +10,8 @@
 
 #include "core/error.h"
 
+struct GLFWwindow;
+
 namespace mimic::render {
 
 // Initialises GLFW if no one holds it yet. The error names the reason and, when no display is
@@ -19,6 +21,13 @@ void releaseGlfw();
 
 // The last GLFW error text, or "unknown GLFW error".
 std::string lastGlfwError();
+// How many hold GLFW (windows and GLFW offscreen contexts); 0 when it is not initialised.
+int glfwUsers();
+
+// Makes a GLFW window's context current on this thread. libglvnd lets a thread have one
+// window-system API's context current at a time, so an EGL context current here (an offscreen
+// GlContext) is released first.
+void makeWindowCurrent(GLFWwindow* window);
 
 // Compiles and links a GLSL program; needs a current context. The error carries the
 // compiler or linker log and starts with `what` ("avatar shader").
