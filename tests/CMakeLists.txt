@@ -18,6 +18,9 @@ function(mimic_module_tests module)
   if(module STREQUAL "app" OR module STREQUAL "avatar" OR module STREQUAL "render")
     add_dependencies(${target} mimic)  # these tests also run the binary
   endif()
+  if(module STREQUAL "render")
+    add_dependencies(${target} default_avatar)  # the goldens render build/assets/default_head.glb
+  endif()
   gtest_discover_tests(${target} PROPERTIES LABELS ${module} DISCOVERY_TIMEOUT 60)
   if(arg_GL_TESTS)
     # Runs in CTest after the discovered tests are added (${target}_TESTS lists their names).
@@ -35,8 +38,9 @@ mimic_module_tests(core mimic::core)
 mimic_module_tests(capture mimic::capture)
 mimic_module_tests(analysis mimic::analysis)
 mimic_module_tests(avatar mimic::avatar)
-# render: everything but the CPU-only composer; app: the render_test_support.h fixture's tests
-# and the replays that check the rendered avatar panel.
-mimic_module_tests(render mimic::render GL_TESTS "^(GlTest|GlContext|DefaultHeadRender|AvatarPreview|HeadlessReplay)\\.")
+# render: everything but the CPU-only composer and AvatarPreview (a contact-sheet writer for
+# people, skipped unless MIMIC_RENDER_PREVIEW is set); app: the render_test_support.h fixture's
+# tests and the replays that check the rendered avatar panel.
+mimic_module_tests(render mimic::render GL_TESTS "^(GlTest|GlContext|DefaultHeadRender|HeadlessReplay)\\.")
 mimic_module_tests(app mimic_app dlib::dlib  # dlib: tests compare with dlib run directly
                    GL_TESTS "^(AvatarDriverTest\\.|ReplaySmile\\.ComposedViewShowsTheCameraLeftAndTheAvatarRight$|Replay\\.SameSeedSameVideoAndAvatarMovesWithTheFace$)")

@@ -50,11 +50,12 @@ TEST(HeadlessReplay, AvatarPanelShowsTheAvatarWithoutADisplay) {
                            std::to_string(kFrames) + " --out ";
   RunResult avatar = runMimic(args + out, "headless_avatar", kNoDisplay + "-u MIMIC_GL ");
   ASSERT_EQ(avatar.exitCode, 0) << avatar.err;
-  EXPECT_EQ(avatar.err.find("avatar panel disabled"), std::string::npos) << avatar.err;
+  // Warnings go to standard output (spdlog), the summary to standard error.
+  EXPECT_EQ(avatar.out.find("avatar panel disabled"), std::string::npos) << avatar.out;
   RunResult none = runMimic(args + reference, "headless_no_avatar", kNoDisplay + "MIMIC_GL=none ");
   ASSERT_EQ(none.exitCode, 0) << none.err;
-  ASSERT_NE(none.err.find("avatar panel disabled"), std::string::npos)
-      << "the reference must have no avatar: " << none.err;
+  ASSERT_NE(none.out.find("avatar panel disabled"), std::string::npos)
+      << "the reference must have no avatar: " << none.out;
 
   const cv::Mat withAvatar = frameOf(out, kInspected);
   const cv::Mat background = frameOf(reference, kInspected);
