@@ -1,11 +1,13 @@
-# One test binary per module (tests/<module>/*.cpp), labelled by module; GL tests also carry "gl"
-# (`ctest -L gl`): the tests that need an OpenGL context to pass, named by the regular
-# expression given to mimic_module_tests (GL_TESTS, matched against "Suite.Test").
+# One test binary per module (tests/<module>/*.cpp), labelled by module. GL tests also carry "gl"
+# (`ctest -L gl`): the tests that need an OpenGL context (EGL, no display needed) to pass; window
+# tests carry "window" instead: they need a display (xvfb-run) and skip without one. Both are
+# named by regular expressions given to mimic_module_tests (GL_TESTS, WINDOW_TESTS, matched
+# against "Suite.Test").
 set(MIMIC_TEST_DEFS MIMIC_SHARED_DIR="${MIMIC_SHARED_DIR}" MIMIC_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
     MIMIC_TEST_TMP="${CMAKE_BINARY_DIR}/test-tmp")
 file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/test-tmp)
 function(mimic_module_tests module)
-  cmake_parse_arguments(PARSE_ARGV 1 arg "" "GL_TESTS" "")
+  cmake_parse_arguments(PARSE_ARGV 1 arg "" "GL_TESTS;WINDOW_TESTS" "")
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*.cpp)
   if(NOT sources)
     return()
@@ -22,15 +24,20 @@ function(mimic_module_tests module)
     add_dependencies(${target} default_avatar)  # the goldens render build/assets/default_head.glb
   endif()
   gtest_discover_tests(${target} PROPERTIES LABELS ${module} DISCOVERY_TIMEOUT 60)
-  if(arg_GL_TESTS)
+  if(arg_GL_TESTS OR arg_WINDOW_TESTS)
     # Runs in CTest after the discovered tests are added (${target}_TESTS lists their names).
-    set(script ${CMAKE_CURRENT_BINARY_DIR}/${target}_gl_labels.cmake)
-    file(WRITE ${script}
-         "foreach(t IN LISTS ${target}_TESTS)\n"
-         "  if(t MATCHES [==[${arg_GL_TESTS}]==])\n"
-         "    set_tests_properties(\"\${t}\" PROPERTIES LABELS \"${module};gl\")\n"
-         "  endif()\n"
-         "endforeach()\n")
+    set(script ${CMAKE_CURRENT_BINARY_DIR}/${target}_labels.cmake)
+    file(WRITE ${script} "foreach(t IN LISTS ${target}_TESTS)\n")
+    foreach(kind GL WINDOW)
+      string(TOLOWER ${kind} label)
+      if(arg_${kind}_TESTS)
+        file(APPEND ${script}
+             "  if(t MATCHES [==[${arg_${kind}_TESTS}]==])\n"
+             "    set_tests_properties(\"\${t}\" PROPERTIES LABELS \"${module};${label}\")\n"
+             "  endif()\n")
+      endif()
+    endforeach()
+    file(APPEND ${script} "endforeach()\n")
     set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${script})
   endif()
 endfunction()
@@ -41,6 +48,8 @@ mimic_module_tests(avatar mimic::avatar)
 # render: everything but the CPU-only composer and AvatarPreview (a contact-sheet writer for
 # people, skipped unless MIMIC_RENDER_PREVIEW is set); app: the render_test_support.h fixture's
 # tests and the replays that check the rendered avatar panel.
-mimic_module_tests(render mimic::render GL_TESTS "^(GlTest|GlContext|DefaultHeadRender|HeadlessReplay)\\.")
+mimic_module_tests(render mimic::render GL_TESTS "^(GlTest|GlContext|DefaultHeadRender|HeadlessReplay)\\."
+                   WINDOW_TESTS "^GlWindow\\.")
 mimic_module_tests(app mimic_app dlib::dlib  # dlib: tests compare with dlib run directly
-                   GL_TESTS "^(AvatarDriverTest\\.|ReplaySmile\\.ComposedViewShowsTheCameraLeftAndTheAvatarRight$|Replay\\.SameSeedSameVideoAndAvatarMovesWithTheFace$)")
+                   GL_TESTS "^(AvatarDriverTest\\.|ReplaySmile\\.ComposedViewShowsTheCameraLeftAndTheAvatarRight$|Replay\\.SameSeedSameVideoAndAvatarMovesWithTheFace$)"
+                   WINDOW_TESTS "^Cli\\.WindowReplayRunsUnderADisplay$")

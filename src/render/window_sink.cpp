@@ -151,6 +151,7 @@ core::Result<std::unique_ptr<FrameSink>> openWindowSink(const std::string& title
   glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 3);
   glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
   glfwWindowHint(GLFW_OPENGL_FORWARD_COMPAT, GLFW_TRUE);
+  releaseCurrentEgl();  // GLFW makes the new context current while creating it
   GLFWwindow* window = glfwCreateWindow(size.width, size.height, title.c_str(), nullptr, nullptr);
   if (!window) {
     std::string reason = lastGlfwError();

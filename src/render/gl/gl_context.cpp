@@ -165,6 +165,7 @@ core::Result<std::unique_ptr<GlContext>> GlContext::createHidden(GlBackend backe
   glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 3);
   glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
   glfwWindowHint(GLFW_OPENGL_FORWARD_COMPAT, GLFW_TRUE);
+  releaseCurrentEgl();  // GLFW makes the new context current while creating it
   GLFWwindow* window = glfwCreateWindow(16, 16, "mimic offscreen", nullptr, nullptr);
   if (!window) {
     std::string reason = lastGlfwError();

@@ -37,9 +37,13 @@ std::string lastGlfwError() {
 
 int glfwUsers() { return gUsers; }
 
-void makeWindowCurrent(GLFWwindow* window) {
+void releaseCurrentEgl() {
   if (eglGetCurrentContext() != EGL_NO_CONTEXT)
     eglMakeCurrent(eglGetCurrentDisplay(), EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
+}
+
+void makeWindowCurrent(GLFWwindow* window) {
+  releaseCurrentEgl();
   glfwMakeContextCurrent(window);
 }
 

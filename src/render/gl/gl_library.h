@@ -28,6 +28,9 @@ int glfwUsers();
 // window-system API's context current at a time, so an EGL context current here (an offscreen
 // GlContext) is released first.
 void makeWindowCurrent(GLFWwindow* window);
+// Releases this thread's current EGL context, if any; needed before glfwCreateWindow too, which
+// makes the new window's context current for a moment.
+void releaseCurrentEgl();
 
 // Compiles and links a GLSL program; needs a current context. The error carries the
 // compiler or linker log and starts with `what` ("avatar shader").
