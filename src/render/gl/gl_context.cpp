@@ -98,7 +98,6 @@ bool haveDisplay() {
   return std::getenv("DISPLAY") != nullptr || std::getenv("WAYLAND_DISPLAY") != nullptr;
 }
 
-
 // Creates an OpenGL 3.3 core context on the shared display, or says why not.
 core::Result<EGLContext> createEglContext() {
   if (auto d = acquireEglDisplay(); !d) return std::unexpected(d.error());
