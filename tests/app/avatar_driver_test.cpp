@@ -1,9 +1,12 @@
-// AvatarDriver and LandmarkRetargeter against ground truth made with the avatar itself: the
+// AvatarDriver (and its LandmarkRetargeter) against ground truth made with the avatar itself: the
 // default head is rendered at known morph weights and head rotations, its 68 landmark vertices
 // are projected with the renderer's camera, and those 2D points are fed in as a tracked face.
 // What comes back must be the weights and rotation that made them (on the right side: a
-// mirrored mapping would put a left smile on the right).
+// mirrored mapping would put a left smile on the right). The retargeter's solve alone, which
+// needs no GL, is tested in tests/avatar/landmark_retarget_test.cpp.
 #include <gtest/gtest.h>
+
+#include "analysis/fitting/face_template_3d.h"
 
 #include <cmath>
 
@@ -11,6 +14,7 @@
 #include "avatar/model/default_head.h"
 #include "avatar/motion/dynamics_params.h"
 #include "../render/render_test_support.h"
+#include "avatar_landmarks.h"
 
 namespace mimic::app {
 namespace {
@@ -38,23 +42,14 @@ class AvatarDriverTest : public render::testing::GlTest {
   }
 
   // The avatar's landmarks as the tracker would report them for a render at `weights`, `head`.
-  analysis::FaceObservation landmarksOf(const std::vector<float>& weights, render::HeadRotation head) {
+  analysis::FaceFit landmarksOf(const std::vector<float>& weights, render::HeadRotation head) {
     renderer_->render(weights, head);  // sets the camera and head used by project()
-    analysis::FaceObservation face;
-    face.status = analysis::TrackStatus::kOk;
-    // Rest positions plus the weighted morph deltas of each landmark vertex.
-    for (int i = 0; i < analysis::kNumLandmarks; ++i) {
-      const avatar::VertexRef& v = model_->landmarks[i];
-      const avatar::Primitive& p = model_->meshes[v.mesh].primitives[v.primitive];
-      std::array<float, 3> local = {p.positions[3 * v.vertex], p.positions[3 * v.vertex + 1],
-                                    p.positions[3 * v.vertex + 2]};
-      for (const avatar::MorphTarget& t : p.targets)
-        for (int k = 0; k < 3; ++k) local[k] += weights[t.channel] * t.positionDelta[3 * v.vertex + k];
-      const avatar::Node* node = model_->nodeOfMesh(v.mesh);
-      const std::array<float, 3> world = node ? avatar::transformPoint(node->world, local) : local;
-      const auto px = renderer_->project(world);
-      face.landmarksPx[i] = {px[0], px[1]};
-    }
+    analysis::FaceFit face;
+    face.status = analysis::FitStatus::kOk;
+    face.landmarksPx = mimic::testing::projectedLandmarks(*model_, *renderer_, weights);
+    // The pose as the tracker reports it without a person model: the generic template (the
+    // default head's own landmarks) fitted to the points.
+    face.headPose = analysis::estimateHeadPose(face.landmarksPx);
     return face;
   }
 
@@ -74,31 +69,13 @@ class AvatarDriverTest : public render::testing::GlTest {
 };
 avatar::AvatarModel* AvatarDriverTest::model_ = nullptr;
 
-TEST_F(AvatarDriverTest, RetargeterRecoversWeightsFromExactDisplacements) {
-  // Straight from the basis: displacement = B w must give back w (the solve itself).
-  auto r = avatar::LandmarkRetargeter::create(*model_);
-  ASSERT_TRUE(r) << r.error().message;
-  const std::vector<float> truth = weightsWith({{"jawOpen", 0.5f}, {"mouthSmileLeft", 0.7f},
-                                               {"browInnerUp", 0.4f}, {"eyeBlinkRight", 0.9f}});
-  avatar::Shape68 d;
-  d.fill(Eigen::Vector2d::Zero());  // Eigen vectors are not zero-initialised
-  for (int m = 0; m < avatar::kMarkers; ++m)
-    for (size_t c = 0; c < truth.size(); ++c) d[m] += truth[c] * r->basis(static_cast<int>(c), m);
-  std::vector<float> out(truth.size());
-  for (int i = 0; i < 20; ++i) r->solve(d, out);  // warm-started sweeps converge
-  for (const char* name : {"jawOpen", "mouthSmileLeft", "browInnerUp", "eyeBlinkRight"})
-    EXPECT_NEAR(out[*model_->findChannel(name)], truth[*model_->findChannel(name)], 0.1) << name;
-  EXPECT_LT(out[*model_->findChannel("mouthSmileRight")], 0.2);
-  EXPECT_LT(out[*model_->findChannel("eyeBlinkLeft")], 0.2);
-}
-
 TEST_F(AvatarDriverTest, FollowsARenderedExpressionOnTheRightSide) {
   auto driver = AvatarDriver::create(*model_, dynamics_, 7);
   ASSERT_TRUE(driver) << driver.error().message;
   driver->setNoise(false);
-  const analysis::FaceObservation neutral = landmarksOf(weightsWith({}), {});
+  const analysis::FaceFit neutral = landmarksOf(weightsWith({}), {});
   driver->setPersonNeutral(neutral.landmarksPx);
-  const analysis::FaceObservation smile =
+  const analysis::FaceFit smile =
       landmarksOf(weightsWith({{"mouthSmileLeft", 0.8f}, {"jawOpen", 0.35f}}), {});
   for (int i = 0; i < 50; ++i) {  // 2 s at 25 fps: the motion models settle
     driver->observe(smile);
@@ -125,22 +102,23 @@ TEST_F(AvatarDriverTest, HeadRotationHasTheSignsAndRoughSizeOfTheRenderedOne) {
                                            render::HeadRotation{0, 0, 0.25f}}) {
     auto driver = AvatarDriver::create(*model_, dynamics_, 7);
     ASSERT_TRUE(driver);
-    const analysis::FaceObservation front = landmarksOf(weightsWith({}), {});
+    const analysis::FaceFit front = landmarksOf(weightsWith({}), {});
     driver->observe(front);  // the rest pose the rotation is measured from
     driver->step(0.04);
-    const analysis::FaceObservation turned = landmarksOf(weightsWith({}), truth);
+    const analysis::FaceFit turned = landmarksOf(weightsWith({}), truth);
     for (int i = 0; i < 25; ++i) {
       driver->observe(turned);
       driver->step(0.04);
     }
     const render::HeadRotation got = driver->head();
-    SCOPED_TRACE(testing::Message() << "truth " << truth.yawRad << " " << truth.pitchRad << " "
+    SCOPED_TRACE(::testing::Message() << "truth " << truth.yawRad << " " << truth.pitchRad << " "
                                     << truth.rollRad << " got " << got.yawRad << " "
                                     << got.pitchRad << " " << got.rollRad);
-    // Weak-perspective template fit against a generic template: signs exact, sizes within 50%.
+    // Weak-perspective fit of the avatar's own landmark template to a perspective render:
+    // signs exact, sizes within 20 % (the perspective of the render camera is not modelled).
     auto check = [](float t, float g) {
-      if (t == 0) return std::abs(g) < 0.12f;
-      return g * t > 0 && std::abs(g) > 0.5f * std::abs(t) && std::abs(g) < 1.5f * std::abs(t);
+      if (t == 0) return std::abs(g) < 0.05f;
+      return g * t > 0 && std::abs(g) > 0.8f * std::abs(t) && std::abs(g) < 1.2f * std::abs(t);
     };
     EXPECT_TRUE(check(truth.yawRad, got.yawRad));
     EXPECT_TRUE(check(truth.pitchRad, got.pitchRad));
