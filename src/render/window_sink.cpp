@@ -59,7 +59,7 @@ class WindowSink final : public FrameSink {
       WindowSink* s = self(w);
       s->events_.push_back({InputEvent::Kind::kMouseMove, 0, s->toImage(x, y)});
     });
-    glfwMakeContextCurrent(window_);
+    makeWindowCurrent(window_);
     glfwSwapInterval(0);  // the pipeline paces itself; vsync would throttle replays
     glGenVertexArrays(1, &vao_);
     glGenTextures(1, &texture_);
@@ -73,7 +73,7 @@ class WindowSink final : public FrameSink {
   }
 
   ~WindowSink() override {
-    glfwMakeContextCurrent(window_);
+    makeWindowCurrent(window_);
     glDeleteTextures(1, &texture_);
     glDeleteVertexArrays(1, &vao_);
     glDeleteProgram(program_);
@@ -84,7 +84,7 @@ class WindowSink final : public FrameSink {
   core::Result<void> show(const cv::Mat& bgr) override {
     if (bgr.size() != size_ || bgr.type() != CV_8UC3)
       return core::fail("window: frame size changed mid-stream");
-    glfwMakeContextCurrent(window_);
+    makeWindowCurrent(window_);
     int fbWidth = 0, fbHeight = 0;
     glfwGetFramebufferSize(window_, &fbWidth, &fbHeight);
     glViewport(0, 0, fbWidth, fbHeight);
@@ -151,13 +151,14 @@ core::Result<std::unique_ptr<FrameSink>> openWindowSink(const std::string& title
   glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 3);
   glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
   glfwWindowHint(GLFW_OPENGL_FORWARD_COMPAT, GLFW_TRUE);
+  releaseCurrentEgl();  // GLFW makes the new context current while creating it
   GLFWwindow* window = glfwCreateWindow(size.width, size.height, title.c_str(), nullptr, nullptr);
   if (!window) {
     std::string reason = lastGlfwError();
     releaseGlfw();
     return core::fail("cannot open a window: " + reason);
   }
-  glfwMakeContextCurrent(window);
+  makeWindowCurrent(window);
   auto program = linkProgram(kVertexShader, kFragmentShader, "window shader");
   if (!program) {
     glfwDestroyWindow(window);
