@@ -28,7 +28,7 @@ class AvatarDriverTest : public render::testing::GlTest {
 
   void SetUp() override {
     GlTest::SetUp();
-    if (IsSkipped()) return;
+    if (HasFatalFailure()) return;
     auto renderer = render::AvatarRenderer::create(*model_, {640, 720});
     ASSERT_TRUE(renderer) << renderer.error().message;
     renderer_ = std::move(*renderer);

@@ -26,7 +26,7 @@ class RenderedHeadPoseTest : public render::testing::GlTest {
  protected:
   void SetUp() override {
     GlTest::SetUp();
-    if (IsSkipped()) return;
+    if (HasFatalFailure()) return;
     model_ = std::make_unique<avatar::AvatarModel>(avatar::toAvatarModel(avatar::buildDefaultHead()));
     auto renderer = render::AvatarRenderer::create(*model_, {400, 400});
     ASSERT_TRUE(renderer) << renderer.error().message;
