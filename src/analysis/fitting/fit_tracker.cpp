@@ -148,8 +148,18 @@ FaceFit FitTracker::track(const cv::Mat& bgr, int64_t seq, int64_t timestampUs) 
       finish(fit);
       return fit;
     }
-    // Re-initialise locally: dlib's predictor from where the face last was.
-    dlib_->follow(lastGood_);
+    // Re-initialise: when the detector still sees the face about where it last was, dlib's
+    // predictor starts from there (local, cheap); otherwise dlib searches the whole frame, so a
+    // frame with no face is reported lost rather than a predictor run on nothing.
+    if (!fit.detectorRan) {
+      const FaceTracker::Nearby near = dlib_->detectNear(bgr, lastGood_);
+      fit.detectorRan = true;
+      fit.facesDetected = near.faces;
+      if (near.match) dlib_->follow(lastGood_);
+      else dlib_->reset();
+    } else {
+      dlib_->reset();
+    }
   }
   const FaceObservation obs = dlib_->track(bgr, seq, timestampUs);
   fit.detectorRan = fit.detectorRan || obs.detectorRan;

@@ -6,8 +6,9 @@
 //   - no state (first frame, after a loss): dlib detects the face and places 68 points, the 3D
 //     shape model is fitted to them, and the AAM fit starts from there;
 //   - quality gate: a fit whose texture residual exceeds the person model's fitGate is not
-//     accepted; dlib's predictor is then run from the last good landmarks (a cheap, local
-//     re-initialisation) and the AAM fitted again from its points; if that fails too, the frame
+//     accepted; the detector looks around the last good landmarks and, when it sees the face
+//     there, dlib's predictor runs from them (a cheap, local re-initialisation), else dlib
+//     searches the whole frame; the AAM is fitted again from dlib's points; if that fails, the frame
 //     is kNotConverged (a face the model does not explain: a hand over the mouth, a turn beyond
 //     the calibration) or kLost (the detector sees no face), and the next frame starts afresh;
 //   - every `validateInterval` frames the detector checks that a face is where the fit is, so a
@@ -43,7 +44,9 @@ namespace mimic::analysis {
 struct FitTrackerOptions {
   bool useAam = true;          // false: dlib on every frame (--tracker dlib)
   bool smoothing = false;      // One Euro on landmarks and pose
-  OneEuroParams landmarkFilter{1.0f, 0.02f, 1.0f};  // landmark px
+  // Landmark px. Measured (mimic eval-tracker, README): 2 Hz / 0.2 lags 0.3-0.7 frames where
+  // 1 Hz / 0.02 lagged about one frame, for a little less jitter reduction.
+  OneEuroParams landmarkFilter{2.0f, 0.2f, 1.0f};
   OneEuroParams poseFilter{1.0f, 0.02f, 1.0f};      // degrees
   int validateInterval = 30;   // frames between detector checks of an AAM track (0: never)
   float gateScale = 1.0f;      // multiplies the person model's fitGate
