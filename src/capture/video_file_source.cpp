@@ -230,6 +230,13 @@ core::Result<void> VideoFileSource::endOfVideo() {
   const int64_t n = delivered_;
   const int64_t m = expectedFrames_;
   if (n >= m - kFrameCountTolerance) return {};
+  // Matroska/WebM store no frame count: M is duration x fps, which a variable-rate recording (a
+  // webcam that dropped frames, timestamps kept) does not reach although every frame decoded.
+  // Such a stream ended normally when its last frame lies within the tolerance of its duration;
+  // a truncated one stops short in time as well as in frames.
+  if (fps_ > 0 && lastTsUs_ >= 0 &&
+      static_cast<double>(lastTsUs_) >= (static_cast<double>(m - kFrameCountTolerance) - 1.0) * 1e6 / fps_)
+    return {};
   // FFmpeg gives up at the first undecodable packet run, whether the rest of the file is
   // missing or merely damaged; a few seeks past that point tell the two apart.
   for (int k = 1; k <= 4; ++k) {

@@ -30,7 +30,9 @@
 //   "<dir>: no images (.png, .jpg, .jpeg, .ppm, .bmp) in the directory"
 // Errors from next(), after every readable frame has been delivered:
 //   "<path>: truncated: stream ended at frame <N> of <M>" — the stream stopped more than
-//       kFrameCountTolerance frames short of the expected count M;
+//       kFrameCountTolerance frames short of the expected count M, and its last frame's time
+//       short of M / fps by as much (a variable-rate WebM with fewer frames than duration x
+//       fps, whose frames reach its end, is complete);
 //   "<path>: corrupt: decoding stopped at frame <N> of <M>, but later frames are readable" —
 //       as above, but a probe seek past the damage still decodes (damaged middle, intact end);
 //   "<path>: cannot decode frame <N>" — FFmpeg demuxed a frame but could not convert it;

@@ -160,6 +160,30 @@ TEST(VideoFileSource, TruncatedWebmReportsTheMissingFrames) {
             path + ": truncated: stream ended at frame " + std::to_string(n) + " of 4998");
 }
 
+// A webcam-style WebM: every sixth frame of a 72-frame clip dropped, the others keeping their
+// timestamps. The header's duration x fps says 72 frames; 60 are there, and they reach the end:
+// the file is complete (issue 12), in VP8 and VP9.
+TEST(VideoFileSource, VariableRateWebmWithFewerFramesThanDurationTimesFpsIsComplete) {
+  for (const std::string codec : {"libvpx", "libvpx-vp9"}) {
+    const std::string path = (scratchDir("vfr_" + codec) / "dropped.webm").string();
+    const std::string command = "ffmpeg -nostdin -y -loglevel error -i " + kRecordings +
+                                "single_face_smile.mp4 -an -vf \"select='mod(n\\,6)'\" -vsync vfr "
+                                "-c:v " + codec + " -b:v 1M " + path;
+    ASSERT_EQ(std::system(command.c_str()), 0) << command;
+    auto source = VideoFileSource::open(path, Pacing::kFast);
+    ASSERT_TRUE(source) << source.error().message;
+    EXPECT_GT((*source)->expectedFrameCount(), 66) << codec << ": the header's estimate";
+    Drained d = drain(**source);
+    EXPECT_FALSE(d.error) << codec << ": " << d.error.value_or("");
+    EXPECT_EQ(d.frames.size(), 60u) << codec;
+    // The dropped frames show as gaps of two periods (33.3 ms at 30 fps) in the timestamps.
+    int gaps = 0;
+    for (size_t i = 1; i < d.frames.size(); ++i)
+      gaps += d.frames[i].timestampUs - d.frames[i - 1].timestampUs > 50000;
+    EXPECT_EQ(gaps, 11) << codec;
+  }
+}
+
 TEST(VideoFileSource, DamagedMiddleIsReportedAsCorrupt) {
   // 5% of the bytes scrambled at 45%; the file is complete, frames after the next keyframe
   // decode again.
