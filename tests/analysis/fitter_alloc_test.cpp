@@ -13,6 +13,9 @@
 #include "analysis/fitting/aam_fitter.h"
 #include "synthetic_face_25d.h"
 
+// AddressSanitizer owns malloc: the interposition below would bypass it, so under ASan this
+// file is empty (the allocation check runs in the normal build).
+#ifndef __SANITIZE_ADDRESS__
 extern "C" {
 void* __libc_malloc(size_t);
 void* __libc_calloc(size_t, size_t);
@@ -98,3 +101,4 @@ TEST(AamFitterAllocation, FitDoesNotAllocateInTheSteadyState) {
 
 }  // namespace
 }  // namespace mimic::analysis
+#endif  // __SANITIZE_ADDRESS__

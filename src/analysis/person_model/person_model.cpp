@@ -116,7 +116,7 @@ class Reader {
       fail(what);
       return false;
     }
-    std::memcpy(out, p_, n);
+    if (n != 0) std::memcpy(out, p_, n);  // an empty matrix has no buffer (data() is null)
     p_ += n;
     return true;
   }
