@@ -1,13 +1,13 @@
 #include "analysis/aam/aam_model.h"
 
+#include "analysis/aam/reference_frame.h"
+
 #include <algorithm>
 #include <cassert>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 
 namespace mimic::analysis {
-
-namespace {
 
 Eigen::VectorXf framePixels(const AamModelData& d, const Eigen::VectorXf& s) {
   Eigen::VectorXf out(s.size());
@@ -17,6 +17,8 @@ Eigen::VectorXf framePixels(const AamModelData& d, const Eigen::VectorXf& s) {
   }
   return out;
 }
+
+namespace {
 
 PiecewiseAffineWarp makeWarp(const AamModelData& d) {
   assert(d.shape.mean.size() == 2 * kNumLandmarks && "AamModel: shape mean must have 136 values");

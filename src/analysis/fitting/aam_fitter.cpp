@@ -1,5 +1,7 @@
 #include "analysis/fitting/aam_fitter.h"
 
+#include "analysis/aam/reference_frame.h"
+
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
 #include <Eigen/QR>
@@ -34,15 +36,6 @@ inline float bilinear(const cv::Mat& img, float x, float y) {
   const float* r0 = img.ptr<float>(y0);
   const float* r1 = img.ptr<float>(y1);
   return (1 - fy) * ((1 - fx) * r0[x0] + fx * r0[x1]) + fy * ((1 - fx) * r1[x0] + fx * r1[x1]);
-}
-
-Eigen::VectorXf framePixels(const AamModelData& d, const Eigen::VectorXf& s) {
-  Eigen::VectorXf out(s.size());
-  for (Eigen::Index i = 0; i + 1 < s.size(); i += 2) {
-    out(i) = s(i) * d.frameScale + d.frameOffset.x;
-    out(i + 1) = s(i + 1) * d.frameScale + d.frameOffset.y;
-  }
-  return out;
 }
 
 // The state perturbed along parameter k by eps, in the parameterisation ShapeModel3D::fit
