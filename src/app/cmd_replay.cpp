@@ -24,6 +24,7 @@ struct RunOptions {
   std::vector<int> viewSize{1280, 720};
   uint64_t seed = 1;
   std::string tracker;  // "", "aam", "dlib"
+  std::string drive;    // "", "mimic", "retarget"
 };
 
 void addRunOptions(CLI::App* cmd, RunOptions& o, bool personRequired = false) {
@@ -51,6 +52,12 @@ void addRunOptions(CLI::App* cmd, RunOptions& o, bool personRequired = false) {
                   "aam: the person model's 2.5D AAM fitter (the default with --person), dlib: "
                   "dlib's landmarks on every frame (the default without)")
       ->check(CLI::IsMember({"aam", "dlib"}));
+  cmd->add_option("--drive", o.drive,
+                  "How the avatar imitates (needs --person): mimic (the default: the face's point "
+                  "on the expression manifold through the avatar's control map and the motion "
+                  "models) or retarget (the appearance through the map A, frame by frame); `d` "
+                  "switches in the window. Without --person the avatar follows the landmarks")
+      ->check(CLI::IsMember({"mimic", "retarget"}));
 }
 
 void printSummary(const char* mode, const PipelineSummary& s, const RunOptions& o) {
@@ -105,6 +112,7 @@ void run(const char* mode, capture::FrameSource& source, const core::Config& con
   options.avatarPath = o.avatar;
   options.dynamicsPath = o.dynamics;
   options.seed = o.seed;
+  options.drive = o.drive;
   options.live = live;
   options.headless = o.headless;
   options.outPath = o.out;

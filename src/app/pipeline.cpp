@@ -60,6 +60,20 @@ class RateMeter {
   int count_ = 0;
 };
 
+// The trace's "avatar" field: the pose the presenter's driver shows after this frame.
+const TraceWriter::Avatar* avatarTrace(const Presenter* presenter, TraceWriter::Avatar& out) {
+  const avatar::AvatarDriver* driver = presenter ? presenter->driver() : nullptr;
+  if (!driver) return nullptr;
+  constexpr float kRadToDeg = 57.29577951f;
+  out.drive = avatar::toString(driver->mode());
+  out.weights = driver->weights();
+  out.names = presenter->channelNames();
+  out.yawDeg = driver->head().yawRad * kRadToDeg;
+  out.pitchDeg = driver->head().pitchRad * kRadToDeg;
+  out.rollDeg = driver->head().rollRad * kRadToDeg;
+  return &out;
+}
+
 }  // namespace
 
 void installInterruptHandlers() {
@@ -148,9 +162,12 @@ core::Result<PipelineSummary> runPipeline(capture::FrameSource& source,
   view.dynamicsPath = options.dynamicsPath;
   view.seed = options.seed;
   view.source = source.describe();
+  view.drive = options.drive;
+  view.draw = !options.headless || !options.outPath.empty();
   core::Result<void> outcome;
   std::unique_ptr<Presenter> presenter;
-  if (!options.headless || !options.outPath.empty()) {
+  // Headless with only a trace, the presenter still drives the avatar (the trace's "avatar").
+  if (!options.headless || !options.outPath.empty() || trace) {
     auto created = Presenter::create(view, options.reader);
     if (!created) {
       outcome = std::unexpected(created.error());
@@ -161,14 +178,25 @@ core::Result<PipelineSummary> runPipeline(capture::FrameSource& source,
   }
   RateMeter rate;
   AnalysedFrame item;
+  TraceWriter::Avatar avatar;
   while (outcome) {
     if (gInterrupt.load() || (presenter && presenter->closeRequested())) {
       summary.interrupted = true;
       stopUpstream();
       break;
     }
-    const core::PopStatus status = analysed->popFor(item, std::chrono::milliseconds(20));
-    if (status == core::PopStatus::kTimeout) continue;
+    const core::PopStatus status = analysed->popFor(item, std::chrono::milliseconds(10));
+    if (status == core::PopStatus::kTimeout) {
+      // In a window the avatar moves at display rate between analysis results.
+      if (presenter && !options.headless) {
+        if (auto shown = presenter->refresh(core::monotonicNowUs()); !shown) {
+          outcome = shown;
+          stopUpstream();
+          break;
+        }
+      }
+      continue;
+    }
     if (status == core::PopStatus::kClosed) break;
 
     const int64_t t0 = core::monotonicNowUs();
@@ -190,9 +218,9 @@ core::Result<PipelineSummary> runPipeline(capture::FrameSource& source,
         const analysis::ExpressionReading& r = item.reading;
         TraceWriter::Manifold m{r.valid, r.point.x, r.point.y, r.radius, r.error,
                                 r.nearestDirection, options.reader->label(r.nearestDirection)};
-        trace->write(item.face, item.timings, &m);
+        trace->write(item.face, item.timings, &m, avatarTrace(presenter.get(), avatar));
       } else {
-        trace->write(item.face, item.timings);
+        trace->write(item.face, item.timings, nullptr, avatarTrace(presenter.get(), avatar));
       }
     }
     ++summary.framesProcessed;

@@ -34,6 +34,7 @@ struct PipelineOptions {
   std::string avatarPath;     // empty = generated default head
   std::string dynamicsPath;   // empty = config/dynamics_default.json
   uint64_t seed = 1;
+  std::string drive;          // "mimic", "retarget", "" = mimic with a person model
 };
 
 struct PipelineSummary {

@@ -1,5 +1,6 @@
 #include "app/presenter.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -9,6 +10,7 @@
 #include "avatar/model/default_head.h"
 #include "avatar/model/gltf_loader.h"
 #include "app/person_dynamics.h"
+#include "core/clock.h"
 
 namespace mimic::app {
 namespace {
@@ -53,20 +55,41 @@ core::Result<std::unique_ptr<Presenter>> Presenter::create(
     auto dynamics = chooseDynamics(options.dynamicsPath, reader ? &reader->model() : nullptr);
     if (!dynamics) return std::unexpected(dynamics.error());
     std::fprintf(stderr, "motion dynamics: %s\n", dynamics->source.c_str());
-    auto driver = AvatarDriver::create(*p->avatarModel_, dynamics->params, options.seed);
+    auto driver = avatar::AvatarDriver::create(*p->avatarModel_, dynamics->params, options.seed,
+                                               reader);
     if (!driver) return std::unexpected(driver.error());
     p->driver_.emplace(std::move(*driver));
     if (!p->driver_->expressionNote().empty())
       spdlog::warn("{}", p->driver_->expressionNote());
-    if (reader) p->driver_->setPersonNeutral(reader->neutralShape());
-    auto gl = render::GlContext::createHidden();
-    if (!gl) {
-      spdlog::warn("avatar panel disabled: {}", gl.error().message);
-    } else {
-      p->gl_ = std::move(*gl);
-      auto renderer = render::AvatarRenderer::create(*p->avatarModel_, p->composer_.avatarRect().size());
-      if (!renderer) spdlog::warn("avatar panel disabled: {}", renderer.error().message);
-      else p->renderer_ = std::move(*renderer);
+    if (!options.drive.empty()) {
+      const avatar::DriveMode wanted =
+          options.drive == "retarget" ? avatar::DriveMode::kRetarget : avatar::DriveMode::kMimic;
+      if (!p->driver_->supports(wanted))
+        return core::fail("--drive " + options.drive + " needs a person model (--person) and " +
+                          "an avatar whose expressions can be solved: " +
+                          (p->driver_->expressionNote().empty() ? std::string("no person model")
+                                                                : p->driver_->expressionNote()));
+      p->driver_->setMode(wanted);
+    }
+    if (const avatar::RetargetMap* map = p->driver_->retargetMap())
+      std::fprintf(stderr,
+                   "avatar expression space: %d poses of the reduced database, %d modes; map A on "
+                   "%d human components (ACD), held-out weight error %.3f (neutral: %.3f)\n",
+                   map->databaseSize(), map->avatarModes(), map->regressors(),
+                   map->heldOutRmse(), map->heldOutNeutralRmse());
+    std::fprintf(stderr, "avatar drive: %s\n", avatar::toString(p->driver_->mode()));
+    for (const avatar::MorphChannel& c : p->avatarModel_->channels) p->channelNames_.push_back(c.name);
+    if (options.draw) {
+      auto gl = render::GlContext::createHidden();
+      if (!gl) {
+        spdlog::warn("avatar panel disabled: {}", gl.error().message);
+      } else {
+        p->gl_ = std::move(*gl);
+        auto renderer =
+            render::AvatarRenderer::create(*p->avatarModel_, p->composer_.avatarRect().size());
+        if (!renderer) spdlog::warn("avatar panel disabled: {}", renderer.error().message);
+        else p->renderer_ = std::move(*renderer);
+      }
     }
   }
   if (!options.outPath.empty()) {
@@ -134,13 +157,20 @@ core::Result<void> Presenter::present(const capture::Frame& frame,
     for (const render::InputEvent& e : events_) controller_.handle(e);
   }
   const bool control = controller_.mode() == ControlMode::kControl && reader_;
-  // The motion models run on the frames' clock: deterministic for replays, real time live.
-  const double dt = lastTimestampUs_ < 0 ? 0.0 : (frame.timestampUs - lastTimestampUs_) / 1e6;
-  lastTimestampUs_ = frame.timestampUs;
+  // Headless, the motion models run on the frames' clock (deterministic replays); in a window on
+  // the monotonic clock, which refresh() also uses between frames.
+  const int64_t nowUs = window_ ? core::monotonicNowUs() : frame.timestampUs;
+  const double dt = lastStepUs_ < 0 ? 0.0 : std::max<int64_t>(0, nowUs - lastStepUs_) / 1e6;
+  lastStepUs_ = nowUs;
   if (driver_) {
+    if (controller_.driveSwitches() != driveSwitches_) {
+      driveSwitches_ = controller_.driveSwitches();
+      driver_->setMode(driver_->mode() == avatar::DriveMode::kRetarget ? avatar::DriveMode::kMimic
+                                                                      : avatar::DriveMode::kRetarget);
+    }
     driver_->setNoise(controller_.noiseEnabled());
-    if (control) driver_->observeShape(reader_->shapeAt(controller_.controlPoint()));
-    else driver_->observe(face);
+    if (control) driver_->observeDisk(controller_.controlPoint());
+    else driver_->observe(face, reading);
     driver_->step(dt);
     if (renderer_ && controller_.toggles().avatar) {
       gl_->makeCurrent();  // the window sink makes its own context current when it shows
@@ -154,6 +184,7 @@ core::Result<void> Presenter::present(const capture::Frame& frame,
     cv::cvtColor(faceGrey_, faceInset_, cv::COLOR_GRAY2BGR);
     faceRevision_ = controller_.controlRevision();
   }
+  if (!options_.draw) return {};  // a trace-only run: nothing to compose
   render::ViewInput in;
   in.cameraBgr = &frame.bgr;
   in.face = &face;
@@ -165,7 +196,8 @@ core::Result<void> Presenter::present(const capture::Frame& frame,
                      (face.ok() ? "tracking"
                       : face.status == analysis::FitStatus::kLost ? "lost"
                                                                   : "not converged") +
-                     "   mode: " + controller_.modeText();
+                     "   mode: " + controller_.modeText() +
+                     (driver_ ? std::string("   drive: ") + avatar::toString(driver_->mode()) : "");
   in.faceInset = control ? &faceInset_ : nullptr;
   in.helpLines = &ViewController::helpLines();
   in.toggles = controller_.toggles();
@@ -176,6 +208,26 @@ core::Result<void> Presenter::present(const capture::Frame& frame,
   if (window_) {
     if (auto shown = window_->show(view_); !shown) return shown;
   }
+  return {};
+}
+
+core::Result<void> Presenter::refresh(int64_t nowUs) {
+  if (!driver_ || lastStepUs_ < 0 || view_.empty() || nowUs <= lastStepUs_) return {};
+  driver_->step((nowUs - lastStepUs_) / 1e6);
+  lastStepUs_ = nowUs;
+  if (!renderer_ || !controller_.toggles().avatar) return {};
+  gl_->makeCurrent();
+  renderer_->render(driver_->weights(), driver_->head(), avatarImage_);
+  // Only the avatar's pixels change: the HUD strip, the separator line and the help box that the
+  // last compose() drew over the panel stay.
+  const cv::Rect panel = composer_.avatarRect();
+  const render::ViewToggles& t = controller_.toggles();
+  const int top = t.hud ? render::ViewComposer::kHudHeight : 0;
+  if (!t.help && avatarImage_.size() == panel.size() && panel.height > top && panel.width > 1) {
+    const cv::Rect from(1, top, panel.width - 1, panel.height - top);
+    avatarImage_(from).copyTo(view_(from + panel.tl()));
+  }
+  if (window_) return window_->show(view_);
   return {};
 }
 

@@ -49,7 +49,7 @@ TraceWriter::~TraceWriter() {
 }
 
 void TraceWriter::write(const analysis::FaceFit& face, const core::StageTimings& timings,
-                        const Manifold* manifold) {
+                        const Manifold* manifold, const Avatar* avatar) {
   // Hand-formatted (not a JSON DOM) to stay allocation-free per frame; the fields are numbers
   // and fixed words, so no escaping is needed.
   char buf[96];
@@ -110,6 +110,20 @@ void TraceWriter::write(const analysis::FaceFit& face, const core::StageTimings&
       std::snprintf(buf, sizeof buf, ",\"error\":%.4f}", manifold->error);
       line_ += buf;
     }
+  }
+  if (avatar) {
+    line_ += ",\"avatar\":{\"drive\":\"";
+    line_ += avatar->drive;
+    line_ += "\",\"weights\":{";
+    for (size_t i = 0; i < avatar->weights.size() && i < avatar->names.size(); ++i) {
+      if (i) line_ += ',';
+      appendJsonString(avatar->names[i], line_);  // morph names come from the glTF file
+      std::snprintf(buf, sizeof buf, ":%.4f", avatar->weights[i]);
+      line_ += buf;
+    }
+    std::snprintf(buf, sizeof buf, "},\"head\":{\"yaw\":%.2f,\"pitch\":%.2f,\"roll\":%.2f}}",
+                  avatar->yawDeg, avatar->pitchDeg, avatar->rollDeg);
+    line_ += buf;
   }
   line_ += "}\n";
   std::fwrite(line_.data(), 1, line_.size(), file_);

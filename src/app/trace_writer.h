@@ -11,12 +11,18 @@
 // (disk coordinates; nearest -1 and label "" at the neutral), or "manifold":null when the face
 // was not read (lost).
 //
+// With an avatar (replay/live with the avatar panel), also
+//   "avatar":{"drive":"mimic|retarget|landmarks","weights":{"<morph name>":w,...},
+//             "head":{"yaw":..,"pitch":..,"roll":..}}
+// (every morph channel's weight in [0, 1] after the frame's display step; head in degrees).
+//
 // Later features add fields; existing ones keep their meaning (backwards compatible).
 // The file is written to "<path>.partial" and renamed into place by finish(), so a trace is
 // never left half-written under its real name. Not thread-safe: one writer thread.
 #pragma once
 
 #include <cstdio>
+#include <span>
 #include <string>
 #include <string_view>
 
@@ -39,8 +45,14 @@ class TraceWriter {
     int nearest = -1;
     std::string_view label;
   };
+  struct Avatar {
+    std::string_view drive;
+    std::span<const float> weights;
+    std::span<const std::string> names;  // one per weight
+    float yawDeg = 0, pitchDeg = 0, rollDeg = 0;
+  };
   void write(const analysis::FaceFit& face, const core::StageTimings& timings,
-             const Manifold* manifold = nullptr);
+             const Manifold* manifold = nullptr, const Avatar* avatar = nullptr);
 
   // Flushes and renames the trace into place.
   core::Result<void> finish();

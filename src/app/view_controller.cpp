@@ -17,6 +17,7 @@ const std::vector<Shortcut>& ViewController::shortcuts() {
       {'t', "tracker on / off (avatar relaxes)"},
       {'i', "back to imitating the tracked face"},
       {'n', "motion noise on / off"},
+      {'d', "drive: mimic (manifold + motion models) / retarget (map A)"},
       {'r', "put the disk point back at the neutral"},
   };
   return kShortcuts;
@@ -65,6 +66,7 @@ void ViewController::handle(const render::InputEvent& e) {
         case 't': tracker_ = !tracker_; break;
         case 'i': mode_ = ControlMode::kImitate; dragging_ = false; break;
         case 'n': noise_ = !noise_; break;
+        case 'd': ++driveSwitches_; break;
         case 'r':
           if (point_ != cv::Point2f(0, 0)) { point_ = {0, 0}; ++revision_; }
           break;

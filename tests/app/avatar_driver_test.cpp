@@ -10,7 +10,7 @@
 
 #include <cmath>
 
-#include "app/avatar_driver.h"
+#include "avatar/drive/avatar_driver.h"
 #include "avatar/model/default_head.h"
 #include "avatar/motion/dynamics_params.h"
 #include "../render/render_test_support.h"
@@ -59,7 +59,7 @@ class AvatarDriverTest : public render::testing::GlTest {
     return w;
   }
 
-  float weight(const AvatarDriver& d, const char* name) {
+  float weight(const avatar::AvatarDriver& d, const char* name) {
     return d.weights()[*model_->findChannel(name)];
   }
 
@@ -70,7 +70,7 @@ class AvatarDriverTest : public render::testing::GlTest {
 avatar::AvatarModel* AvatarDriverTest::model_ = nullptr;
 
 TEST_F(AvatarDriverTest, FollowsARenderedExpressionOnTheRightSide) {
-  auto driver = AvatarDriver::create(*model_, dynamics_, 7);
+  auto driver = avatar::AvatarDriver::create(*model_, dynamics_, 7);
   ASSERT_TRUE(driver) << driver.error().message;
   driver->setNoise(false);
   const analysis::FaceFit neutral = landmarksOf(weightsWith({}), {});
@@ -100,7 +100,7 @@ TEST_F(AvatarDriverTest, HeadRotationHasTheSignsAndRoughSizeOfTheRenderedOne) {
                                            render::HeadRotation{-0.3f, 0, 0},
                                            render::HeadRotation{0, 0.2f, 0},
                                            render::HeadRotation{0, 0, 0.25f}}) {
-    auto driver = AvatarDriver::create(*model_, dynamics_, 7);
+    auto driver = avatar::AvatarDriver::create(*model_, dynamics_, 7);
     ASSERT_TRUE(driver);
     const analysis::FaceFit front = landmarksOf(weightsWith({}), {});
     driver->observe(front);  // the rest pose the rotation is measured from

@@ -174,5 +174,41 @@ TEST_F(PresenterTest, ShortcutsHidePanelsAndShowTheHelp) {
   EXPECT_GT(cv::norm(v(centre), shown(centre), cv::NORM_L1) / centre.area(), 5.0);
 }
 
+TEST_F(PresenterTest, RefreshMovesTheAvatarBetweenAnalysisResults) {
+  // A joyful target (the dragged point), then no new analysis result: refresh() at display rate
+  // keeps stepping the motion models and redraws the avatar panel each time.
+  const auto& labels = reader_->model().labels;
+  const auto joy = std::find(labels.begin(), labels.end(), "joy");
+  ASSERT_NE(joy, labels.end());
+  const float a = reader_->directionAngles()[joy - labels.begin()];
+  presenter_->inject(mouse(InputEvent::Kind::kMousePress, diskPixel({std::cos(a), std::sin(a)})));
+  presenter_->inject(mouse(InputEvent::Kind::kMouseRelease, {0, 0}));
+  present();
+  const cv::Rect panel = presenter_->composer().avatarRect();
+  const cv::Rect below(panel.x + 1, panel.y + render::ViewComposer::kHudHeight, panel.width - 1,
+                       panel.height - render::ViewComposer::kHudHeight);
+  const cv::Mat hud = presenter_->lastView()(cv::Rect(0, 0, panel.x + panel.width, 20)).clone();
+  int64_t now = frame_.timestampUs;
+  std::vector<float> smiles;
+  cv::Mat previous = presenter_->lastView()(below).clone();
+  int redrawn = 0;
+  for (int i = 0; i < 30; ++i) {  // 30 display steps of 1/60 s after one analysed frame
+    now += 16667;
+    ASSERT_TRUE(presenter_->refresh(now));
+    smiles.push_back(weight("mouthSmileLeft") + weight("mouthSmileRight"));
+    if (i >= 10) redrawn += cv::norm(presenter_->lastView()(below), previous, cv::NORM_INF) > 0;
+    previous = presenter_->lastView()(below).clone();
+  }
+  EXPECT_GT(smiles.back(), smiles.front() + 0.1) << "the smile grows without new frames";
+  EXPECT_GE(redrawn, 17) << "of 20 refreshes, the avatar panel changed";
+  // Only the avatar's pixels change: the HUD strip stays as composed.
+  EXPECT_EQ(cv::norm(presenter_->lastView()(cv::Rect(0, 0, panel.x + panel.width, 20)), hud,
+                     cv::NORM_INF), 0);
+  // A refresh at or before the last step changes nothing.
+  const std::vector<float> w(presenter_->avatarWeights().begin(), presenter_->avatarWeights().end());
+  ASSERT_TRUE(presenter_->refresh(now));
+  EXPECT_EQ(std::vector<float>(presenter_->avatarWeights().begin(), presenter_->avatarWeights().end()), w);
+}
+
 }  // namespace
 }  // namespace mimic::app

@@ -50,12 +50,21 @@ ThinPlateSpline ThinPlateSpline::fit(const Eigen::MatrixXf& points, const Eigen:
 }
 
 Eigen::VectorXf ThinPlateSpline::evaluate(const Eigen::VectorXf& point) const {
+  Eigen::VectorXf out(outputDim());
+  evaluateInto(point, out);
+  return out;
+}
+
+void ThinPlateSpline::evaluateInto(const Eigen::Ref<const Eigen::VectorXf>& point,
+                                   Eigen::Ref<Eigen::VectorXf> out) const {
   const int q = inputDim();
   assert(point.size() == q && "ThinPlateSpline::evaluate: wrong input dimension");
-  Eigen::VectorXf u(data_.centres.cols());
+  assert(out.size() == outputDim() && "ThinPlateSpline::evaluateInto: wrong output size");
+  out = data_.affine.col(0);
+  out.noalias() += data_.affine.rightCols(q) * point;
   for (Eigen::Index i = 0; i < data_.centres.cols(); ++i)
-    u(i) = static_cast<float>(kernel((point - data_.centres.col(i)).norm(), q));
-  return data_.weights * u + data_.affine.col(0) + data_.affine.rightCols(q) * point;
+    out += data_.weights.col(i) *
+           static_cast<float>(kernel((point - data_.centres.col(i)).norm(), q));
 }
 
 double ThinPlateSpline::bendingEnergy() const {

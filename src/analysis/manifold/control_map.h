@@ -37,6 +37,9 @@ class ThinPlateSpline {
   int inputDim() const { return static_cast<int>(data_.centres.rows()); }
   int outputDim() const { return static_cast<int>(data_.weights.rows()); }
   Eigen::VectorXf evaluate(const Eigen::VectorXf& point) const;
+  // The same into `out` (outputDim() values), without allocating.
+  void evaluateInto(const Eigen::Ref<const Eigen::VectorXf>& point,
+                    Eigen::Ref<Eigen::VectorXf> out) const;
   // Bending semi-norm trace(W K W^T), proportional to the bending energy (smaller: smoother).
   double bendingEnergy() const;
 

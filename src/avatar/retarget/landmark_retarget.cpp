@@ -67,6 +67,18 @@ Eigen::Vector2d LandmarkRetargeter::basis(int channel, int marker) const {
   return Eigen::Vector2d::Zero();
 }
 
+void LandmarkRetargeter::displacementOf(std::span<const float> weights, Shape68& out) const {
+  for (int i = 0; i < kMarkers; ++i) out[i].setZero();
+  for (size_t j = 0; j < used_.size(); ++j) {
+    const double w = weights[static_cast<size_t>(used_[j])];
+    if (w == 0) continue;
+    for (int i = 0; i < kMarkers; ++i) {
+      out[i].x() += w * B_(2 * i, static_cast<Eigen::Index>(j));
+      out[i].y() += w * B_(2 * i + 1, static_cast<Eigen::Index>(j));
+    }
+  }
+}
+
 void LandmarkRetargeter::solve(const Shape68& displacement, std::span<float> out) {
   for (int i = 0; i < kMarkers; ++i) {
     d_[2 * i] = displacement[i].x();

@@ -45,6 +45,8 @@ class LandmarkRetargeter {
   // Landmark displacement of channel `channel` at weight 1 (zero for unused channels).
   Eigen::Vector2d basis(int channel, int marker) const;
   int channelCount() const { return channelCount_; }
+  // The landmark displacements at `weights` (model channels): B w. No allocation.
+  void displacementOf(std::span<const float> weights, Shape68& out) const;
   const std::vector<int>& usedChannels() const { return used_; }
 
   // Weights (indexed like model.channels; out.size() == channelCount()) whose landmark

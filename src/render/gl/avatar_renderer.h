@@ -18,6 +18,7 @@
 #include <opencv2/core/mat.hpp>
 #include <span>
 
+#include "avatar/avatar_pose.h"
 #include "avatar/model/avatar_model.h"
 #include "core/error.h"
 
@@ -26,9 +27,7 @@ namespace mimic::render {
 // Head rotation in radians, applied about a pivot near the neck: yaw turns the face towards +X
 // (the avatar's left, the viewer's right), pitch > 0 nods down, roll > 0 tilts the head
 // counter-clockwise as the viewer sees it. Applied as R = Ry(yaw) * Rx(pitch) * Rz(roll).
-struct HeadRotation {
-  float yawRad = 0, pitchRad = 0, rollRad = 0;
-};
+using HeadRotation = avatar::HeadRotation;  // defined with AvatarPose (avatar/avatar_pose.h)
 
 enum class Framing {
   kFace,        // the meshes that carry morph targets (the head), a little enlarged

@@ -104,7 +104,7 @@ void ViewComposer::compose(const ViewInput& in, cv::Mat& out) {
     std::snprintf(hud, sizeof hud, "%.1f fps   latency %s   tracker: %s   %s   [?] help", in.hud.fps,
                   in.hud.latencyMs >= 0 ? (std::to_string(int(in.hud.latencyMs + 0.5)) + " ms").c_str() : "n/a",
                   in.trackerStatus.empty() ? "-" : in.trackerStatus.c_str(), in.hud.source.c_str());
-    cv::rectangle(out, {0, 0, size_.width, 26}, {0, 0, 0}, -1);
+    cv::rectangle(out, {0, 0, size_.width, kHudHeight}, {0, 0, 0}, -1);
     cv::putText(out, hud, {10, 18}, cv::FONT_HERSHEY_SIMPLEX, 0.5, {230, 230, 230}, 1, cv::LINE_AA);
   }
   if (t.help && in.helpLines) drawHelp(*in.helpLines, out);

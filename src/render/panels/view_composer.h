@@ -43,6 +43,7 @@ class ViewComposer {
  public:
   explicit ViewComposer(cv::Size size, ViewLayout layout = ViewLayout::kImitate)
       : size_(size), layout_(layout) {}
+  static constexpr int kHudHeight = 26;  // the HUD strip across the top of the view
   cv::Size size() const { return size_; }
   ViewLayout layout() const { return layout_; }
   // Where each panel goes, so the caller renders the avatar at exactly that size and maps

@@ -1,0 +1,204 @@
+#include "avatar/drive/avatar_driver.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace mimic::avatar {
+namespace {
+
+constexpr float kDegToRad = 3.14159265f / 180.0f;
+constexpr double kNeutralStep = 0.002;    // iod per observation of the online median
+constexpr float kPoseMedianStep = 0.05f;  // degrees per observation
+constexpr double kHeadTau = 0.1;          // s
+constexpr double kRetargetRelaxTau = 0.3; // s, retarget drive with the face lost
+
+Shape68 toShape(const analysis::Landmarks& px) {
+  Shape68 s{};
+  for (int i = 0; i < kMarkers; ++i) s[i] = {px[i].x, px[i].y};
+  return s;
+}
+
+}  // namespace
+
+const char* toString(DriveMode mode) {
+  switch (mode) {
+    case DriveMode::kMimic: return "mimic";
+    case DriveMode::kRetarget: return "retarget";
+    case DriveMode::kLandmarks: return "landmarks";
+  }
+  return "?";
+}
+
+core::Result<AvatarDriver> AvatarDriver::create(const AvatarModel& model,
+                                                const DynamicsParams& dynamics, uint64_t seed,
+                                                const analysis::ExpressionReader* reader) {
+  auto motion = MotionModels::create(dynamics, seed);
+  if (!motion) return std::unexpected(motion.error());
+  auto retarget = LandmarkRetargeter::create(model);
+  std::string note;
+  std::optional<LandmarkRetargeter> r;
+  if (retarget) r.emplace(std::move(*retarget));
+  else note = retarget.error().message;
+  AvatarDriver d(std::move(*motion), std::move(r), model.channels.size(), note);
+  d.neutral_ = dynamics.neutral;
+  if (reader) {
+    d.reader_ = reader;
+    d.setPersonNeutral(reader->neutralShape());
+    if (d.retarget_) {
+      auto map = RetargetMap::build(reader->model(), reader->aam(), *d.retarget_);
+      if (map) {
+        d.map_ = std::make_unique<RetargetMap>(std::move(*map));
+        d.mode_ = DriveMode::kMimic;
+      } else {
+        d.note_ = map.error().message + "; the avatar follows the landmarks";
+      }
+    }
+  }
+  return d;
+}
+
+AvatarDriver::AvatarDriver(MotionModels motion, std::optional<LandmarkRetargeter> retarget,
+                           size_t channels, std::string note)
+    : motion_(std::move(motion)),
+      retarget_(std::move(retarget)),
+      note_(std::move(note)),
+      targets_(motion_.axisCount(), 0.0),
+      target_(channels, 0.0f),
+      markers_(kMarkers) {
+  pose_.weights.assign(channels, 0.0f);
+}
+
+bool AvatarDriver::supports(DriveMode mode) const {
+  return mode == DriveMode::kLandmarks || map_ != nullptr;
+}
+
+void AvatarDriver::setMode(DriveMode mode) {
+  if (!supports(mode) || mode == mode_) return;
+  mode_ = mode;
+  // The motion models take over from the pose shown (no jump): their state is reset to the
+  // displayed weights' landmark displacements when entering a motion-model drive.
+  if (mode_ != DriveMode::kRetarget && retarget_) {
+    std::copy(pose_.weights.begin(), pose_.weights.end(), target_.begin());
+    setWeightTargets();
+    motion_.reset(targets_);
+  }
+}
+
+void AvatarDriver::setPersonNeutral(const analysis::Landmarks& neutralPx) {
+  const Shape68 s = toShape(neutralPx);
+  const Similarity f = canonicalFrame(s);
+  for (int i = 0; i < kMarkers; ++i) personNeutral_[i] = f.apply(s[i]);
+  haveNeutral_ = fixedNeutral_ = true;
+}
+
+void AvatarDriver::setShapeTargets(const analysis::Landmarks& shapePx) {
+  const Shape68 s = toShape(shapePx);
+  const Similarity toCanonical = canonicalFrame(s);
+  for (int i = 0; i < kMarkers; ++i) scratch_[i] = toCanonical.apply(s[i]);
+  if (!haveNeutral_) {
+    personNeutral_ = scratch_;
+    haveNeutral_ = true;
+  } else if (!fixedNeutral_) {
+    for (int i = 0; i < kMarkers; ++i)
+      for (int k = 0; k < 2; ++k) {
+        const double diff = scratch_[i][k] - personNeutral_[i][k];
+        personNeutral_[i][k] += diff > 0 ? kNeutralStep : diff < 0 ? -kNeutralStep : 0.0;
+      }
+  }
+  for (int i = 0; i < kMarkers; ++i) scratch_[i] = neutral_[i] + (scratch_[i] - personNeutral_[i]);
+  motion_.targetsFromShape(scratch_, targets_);
+  lost_ = false;
+}
+
+void AvatarDriver::setWeightTargets() {
+  // The avatar's landmarks at weights target_: neutral + sum_k w_k b_k (canonical, iod).
+  retarget_->displacementOf(target_, displacement_);
+  for (int i = 0; i < kMarkers; ++i) scratch_[i] = neutral_[i] + displacement_[i];
+  motion_.targetsFromShape(scratch_, targets_);
+  lost_ = false;
+}
+
+void AvatarDriver::observePose(const analysis::FaceFit& face) {
+  yawRaw_ = face.headPose.yawDeg;
+  pitchRaw_ = face.headPose.pitchDeg;
+  rollRaw_ = face.headPose.rollDeg;
+  if (!havePose_) {
+    yawMedian_ = yawRaw_;
+    pitchMedian_ = pitchRaw_;
+    havePose_ = true;
+  } else {
+    yawMedian_ += yawRaw_ > yawMedian_ ? kPoseMedianStep : -kPoseMedianStep;
+    pitchMedian_ += pitchRaw_ > pitchMedian_ ? kPoseMedianStep : -kPoseMedianStep;
+  }
+}
+
+void AvatarDriver::observe(const analysis::FaceFit& face, const analysis::ExpressionReading& reading) {
+  if (!face.ok()) return observeLost();
+  observePose(face);
+  switch (mode_) {
+    case DriveMode::kLandmarks:
+      setShapeTargets(face.landmarksPx);
+      break;
+    case DriveMode::kMimic:
+      // A tracked face without a reading (e.g. its appearance could not be computed) keeps the
+      // previous target.
+      if (reading.valid) {
+        map_->atDisk(reading.point.x, reading.point.y, target_);
+        setWeightTargets();
+      }
+      break;
+    case DriveMode::kRetarget:
+      if (face.appearance.size() == reader_->model().corpus.rows()) {
+        map_->apply(face.appearance, target_);
+        std::copy(target_.begin(), target_.end(), pose_.weights.begin());
+        lost_ = false;
+      }
+      break;
+  }
+}
+
+void AvatarDriver::observeDisk(cv::Point2f point) {
+  if (!reader_) return;
+  if (map_ && retarget_) {
+    map_->atDisk(point.x, point.y, target_);
+    setWeightTargets();
+  } else {
+    setShapeTargets(reader_->shapeAt(point));
+  }
+}
+
+void AvatarDriver::observeLost() { lost_ = true; }
+
+void AvatarDriver::stepHead(double dt) {
+  // Towards the pose relative to its median (the person's rest pose), or back to straight ahead
+  // when the face is lost. FaceFit's pose is in the renderer's convention already (checked in
+  // avatar_driver_test by rendering the avatar at known rotations).
+  const float a = static_cast<float>(1.0 - std::exp(-dt / kHeadTau));
+  const float yaw = lost_ ? 0.0f : (yawRaw_ - yawMedian_) * kDegToRad;
+  const float pitch = lost_ ? 0.0f : (pitchRaw_ - pitchMedian_) * kDegToRad;
+  const float roll = lost_ ? 0.0f : rollRaw_ * kDegToRad;
+  HeadRotation& head = pose_.head;
+  head.yawRad += a * (yaw - head.yawRad);
+  head.pitchRad += a * (pitch - head.pitchRad);
+  head.rollRad += a * (roll - head.rollRad);
+}
+
+void AvatarDriver::step(double dt) {
+  dt = std::max(0.0, dt);
+  if (mode_ == DriveMode::kRetarget) {
+    if (lost_) {
+      const float keep = static_cast<float>(std::exp(-dt / kRetargetRelaxTau));
+      for (float& w : pose_.weights) w *= keep;
+    }
+  } else {
+    motion_.step(lost_ ? std::span<const double>{} : std::span<const double>(targets_), dt);
+    if (retarget_) {
+      motion_.markerPositions(markers_);
+      for (int i = 0; i < kMarkers; ++i) displacement_[i] = markers_[i] - neutral_[i];
+      retarget_->solve(displacement_, pose_.weights);
+    }
+  }
+  stepHead(dt);
+}
+
+}  // namespace mimic::avatar
