@@ -1,4 +1,5 @@
 #include "app/calibration_report.h"
+#include "app/retarget_report.h"
 
 #include <algorithm>
 #include <cerrno>
@@ -516,6 +517,15 @@ core::Result<void> writeCalibrationReport(const analysis::PersonModel& m,
   j["directions"] = dirs;
   j["report_files"] = {"calibration.json", "projection_error.png", "corpus_disk.png",
                        "disk_faces.png",   "aam_modes.png",        "corpus_projection.csv"};
+  // Retargeting onto the default head (retarget_report.h); a model that cannot be retargeted
+  // says why instead.
+  auto retarget = defaultHeadRetargetMap(m);
+  if (retarget) {
+    j["retargeting"] = describeRetargetMap(*retarget);
+    j["report_files"].push_back("acd_curve.png");
+  } else {
+    j["retargeting"] = {{"error", retarget.error().message}};
+  }
 
   const std::string base = (std::filesystem::path(dir) / "").string();
   if (auto r = writeFileAtomically(base + "calibration.json", j.dump(2) + "\n"); !r) return r;
@@ -528,6 +538,9 @@ core::Result<void> writeCalibrationReport(const analysis::PersonModel& m,
     return r;
   if (auto r = writePngAtomically(base + "disk_faces.png", drawDiskFaces(m).image); !r) return r;
   if (auto r = writePngAtomically(base + "aam_modes.png", drawAamModes(m).image); !r) return r;
+  if (retarget) {
+    if (auto r = writePngAtomically(base + "acd_curve.png", acdCurvePlot(*retarget)); !r) return r;
+  }
   return writeFileAtomically(base + "corpus_projection.csv", corpusProjectionCsv(m, projections));
 }
 

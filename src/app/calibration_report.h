@@ -15,6 +15,9 @@
 //   aam_modes.png          Figure 3.2: the first appearance modes at -2 std, mean, +2 std
 //   corpus_projection.csv  one line per corpus frame: source frame, disk angle and radius,
 //                          nearest direction and its label, projection error
+//   acd_curve.png          Figure 4.3: the map A's ACD curve onto the default head, with the
+//                          chosen regressors (retarget_report.h; calibration.json "retargeting"
+//                          has the numbers and A's held-out error)
 // Each drawing function is pure and re-entrant and returns the picture together with where it
 // put things, so tests (and users) can find a frame or a face in it. Every file is written to
 // "<dir>/.<name>.partial" and renamed into place, so a reader never sees half a file.

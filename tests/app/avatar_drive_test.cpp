@@ -20,6 +20,7 @@
 #include "avatar/model/default_head.h"
 #include "avatar/motion/dynamics_params.h"
 #include "analysis/person_model/person_model.h"
+#include "app/retarget_report.h"
 #include "run_binary.h"
 
 namespace mimic::app {
@@ -365,6 +366,50 @@ TEST_F(AvatarDrive, PexelsReplayMimicIsSmootherThanRetargetAndBothSmileOnlyWhenJ
     EXPECT_GT(joy, sad + 0.04) << t->drive << ": smile sad " << sad << " joyful " << joy;
     const double frownSad = meanOf(*t, "mouthFrown", 0, 228), frownJoy = meanOf(*t, "mouthFrown", 250, 1 << 30);
     EXPECT_GT(frownSad, frownJoy + 0.1) << t->drive << ": frown sad " << frownSad << " joyful " << frownJoy;
+  }
+}
+
+TEST_F(AvatarDrive, CalibrationReportCarriesTheAcdCurveAndTheHeldOutError) {
+  auto map = defaultHeadRetargetMap(reader_->model());
+  ASSERT_TRUE(map) << map.error().message;
+  avatar::AvatarDriver d = driver();  // built the same way inside the driver
+  const nlohmann::json j = describeRetargetMap(*map);
+  EXPECT_EQ(j.at("regressors").get<int>(), d.retargetMap()->regressors());
+  EXPECT_DOUBLE_EQ(j.at("held_out_rmse").get<double>(), d.retargetMap()->heldOutRmse());
+  EXPECT_LT(j.at("held_out_rmse").get<double>(), 0.5 * j.at("held_out_neutral_rmse").get<double>());
+  ASSERT_EQ(j.at("acd_curve").size(), map->acdCurve().size());
+  for (size_t i = 0; i < map->acdCurve().size(); ++i)
+    EXPECT_DOUBLE_EQ(j.at("acd_curve")[i].at("mean_acd").get<double>(), map->acdCurve()[i].meanAcd);
+  // The plot marks the chosen n in red (the only red in it).
+  const cv::Mat plot = acdCurvePlot(*map);
+  int red = 0;
+  for (int y = 0; y < plot.rows; ++y)
+    for (int x = 0; x < plot.cols; ++x) {
+      const cv::Vec3b p = plot.at<cv::Vec3b>(y, x);
+      red += p[2] > 180 && p[0] < 60 && p[1] < 60;
+    }
+  EXPECT_GT(red, 50);
+}
+
+TEST(AvatarDriveFranck, BothDrivesSmileOnTheLaughsAndMimicIsSmoother) {
+  // franck.webm (fetched by scripts/setup): Franck laughs around frames 40-100, then talks
+  // calmly. A person model from its first 600 frames; the first 300 frames replayed.
+  const std::string video = std::string(MIMIC_SOURCE_DIR) + "/recordings/franck.webm";
+  ASSERT_TRUE(std::filesystem::exists(video)) << video << ": run scripts/setup";
+  const std::string model = mimic::testing::processTmp() + "/franck.model";
+  const mimic::testing::RunResult r = mimic::testing::runMimic(
+      "calibrate " + video + " --max-frames 600 --out " + model, "calibrate_franck");
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const DriveTrace mimic = replayDrive(video, model, "mimic", "--max-frames 300");
+  const DriveTrace retarget = replayDrive(video, model, "retarget", "--max-frames 300");
+  ASSERT_EQ(mimic.weights.size(), 300u);
+  ASSERT_EQ(mimic.seq, retarget.seq);
+  EXPECT_LE(highFrequencyEnergy(mimic), 0.5 * highFrequencyEnergy(retarget))
+      << "mimic " << highFrequencyEnergy(mimic) << " retarget " << highFrequencyEnergy(retarget);
+  for (const DriveTrace* t : {&mimic, &retarget}) {
+    const double laugh = meanOf(*t, "mouthSmile", 60, 85), calm = meanOf(*t, "mouthSmile", 140, 300);
+    EXPECT_GT(laugh, 0.6) << t->drive;
+    EXPECT_GT(laugh, calm + 0.4) << t->drive << ": smile laughing " << laugh << ", calm " << calm;
   }
 }
 
