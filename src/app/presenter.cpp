@@ -77,7 +77,9 @@ core::Result<std::unique_ptr<Presenter>> Presenter::create(
                    "%d human components (ACD), held-out weight error %.3f (neutral: %.3f)\n",
                    map->databaseSize(), map->avatarModes(), map->regressors(),
                    map->heldOutRmse(), map->heldOutNeutralRmse());
-    std::fprintf(stderr, "avatar drive: %s\n", avatar::toString(p->driver_->mode()));
+    std::fprintf(stderr, "avatar drive: %s (expressions through: %s)\n",
+                 avatar::toString(p->driver_->mode()),
+                 p->driver_->route().empty() ? "nothing, head pose only" : p->driver_->route().c_str());
     for (const avatar::MorphChannel& c : p->avatarModel_->channels) p->channelNames_.push_back(c.name);
     if (options.draw) {
       auto gl = render::GlContext::createHidden();

@@ -8,6 +8,7 @@
 // with it; the adjusted R^2 has a hand-computed case.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
@@ -309,11 +310,11 @@ struct DriveTrace {
 };
 
 DriveTrace replayDrive(const std::string& video, const std::string& model, const std::string& drive,
-                       const std::string& extra) {
-  const std::string trace = mimic::testing::processTmp() + "/drive_" + drive + ".jsonl";
+                       const std::string& extra, const std::string& tag = "") {
+  const std::string trace = mimic::testing::processTmp() + "/drive_" + drive + tag + ".jsonl";
   const mimic::testing::RunResult r = mimic::testing::runMimic(
       "replay " + video + " --person " + model + " --headless --drive " + drive + " --trace " +
-          trace + " " + extra, "replay_" + drive);
+          trace + " " + extra, "replay_" + drive + tag);
   EXPECT_EQ(r.exitCode, 0) << r.err;
   DriveTrace out;
   std::ifstream in(trace);
@@ -411,6 +412,59 @@ TEST(AvatarDriveFranck, BothDrivesSmileOnTheLaughsAndMimicIsSmoother) {
     EXPECT_GT(laugh, 0.6) << t->drive;
     EXPECT_GT(laugh, calm + 0.4) << t->drive << ": smile laughing " << laugh << ", calm " << calm;
   }
+  // Third-party ARKit avatars without landmark vertices (the name route): the same laughs, in
+  // the avatars' own channel names (facecap spells them mouthSmile_L).
+  for (const char* avatar : {"rpm_brunette_arkit", "facecap_meshopt"}) {
+    const DriveTrace t = replayDrive(video, model, "mimic",
+                                     "--max-frames 300 --avatar " + kShared + "/avatars/" + avatar + ".glb",
+                                     avatar);
+    ASSERT_EQ(t.weights.size(), 300u) << avatar;
+    const double laugh = meanOf(t, "mouthSmile", 60, 85), calm = meanOf(t, "mouthSmile", 140, 300);
+    EXPECT_GT(laugh, calm + 0.4) << avatar << ": smile laughing " << laugh << ", calm " << calm;
+    const double jaw = meanOf(t, "jawOpen", 60, 85), jawCalm = meanOf(t, "jawOpen", 140, 300);
+    EXPECT_GT(jaw, jawCalm) << avatar << ": the laughing mouth opens";
+  }
+  EXPECT_NE(std::find_if(mimic.names.begin(), mimic.names.end(),
+                         [](const std::string& n) { return n == "mouthSmileLeft"; }),
+            mimic.names.end());
+}
+
+TEST_F(AvatarDrive, EmotionMorphAvatarShowsSadOnTheSadFrames) {
+  // RobotExpressive has only Angry, Surprised and Sad morphs: driven from the reading's label.
+  const std::string video = kShared + "/recordings/pexels_langer_sad_to_joy.mp4";
+  const auto& labels = reader_->model().labels;
+  ASSERT_NE(std::find(labels.begin(), labels.end(), "sadness"), labels.end())
+      << "the Pexels person has a direction labelled sadness";
+  const DriveTrace t = replayDrive(video, *modelPath_, "mimic",
+                                   "--avatar " + kShared + "/avatars/robot_expressive_cc0.glb", "robot");
+  ASSERT_EQ(t.names.size(), 3u);
+  const double sad = meanOf(t, "Sad", 0, 228), joyful = meanOf(t, "Sad", 250, 1 << 30);
+  EXPECT_GT(sad, joyful + 0.1) << "Sad on the sad frames " << sad << ", on the joyful " << joyful;
+}
+
+TEST(EmotionMorphs, ApproachTheTargetAsACriticallyDampedSystem) {
+  avatar::AvatarModel m;
+  m.channels = {{"Angry", ""}, {"Sad", ""}, {"Surprised", ""}};
+  auto e = avatar::EmotionMorphs::create(m, {"joy", "sadness", "surprise"});
+  ASSERT_TRUE(e);
+  EXPECT_EQ(e->channelOfDirection(), (std::vector<int>{-1, 1, 2}));
+  std::vector<float> w(3, 0.f);
+  e->setTarget(1, 0.8f);
+  // x(t) = 0.8 (1 - (1 + t / tau) e^(-t / tau)), tau = 0.12 s, at any step size.
+  double t = 0;
+  for (int i = 0; i < 30; ++i) {
+    const double dt = i % 2 ? 0.01 : 0.03;
+    e->step(dt, w);
+    t += dt;
+    const double expected = 0.8 * (1 - (1 + t / 0.12) * std::exp(-t / 0.12));
+    ASSERT_NEAR(w[1], expected, 1e-5) << "t " << t;
+    EXPECT_EQ(w[0], 0.f);
+    EXPECT_EQ(w[2], 0.f);
+  }
+  e->setTarget(0, 1.f);  // joy has no morph here: back to the neutral
+  for (int i = 0; i < 100; ++i) e->step(0.02, w);
+  EXPECT_LT(w[1], 1e-3f);
+  EXPECT_FALSE(avatar::EmotionMorphs::create(m, {"joy", "unlabelled"}).has_value());
 }
 
 TEST_F(AvatarDrive, WithoutAPersonModelOnlyTheLandmarkDriveExists) {

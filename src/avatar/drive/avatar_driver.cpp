@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+
+#include "avatar/model/default_head.h"
 
 namespace mimic::avatar {
 namespace {
@@ -11,6 +14,7 @@ constexpr double kNeutralStep = 0.002;    // iod per observation of the online m
 constexpr float kPoseMedianStep = 0.05f;  // degrees per observation
 constexpr double kHeadTau = 0.1;          // s
 constexpr double kRetargetRelaxTau = 0.3; // s, retarget drive with the face lost
+constexpr size_t kMinArkitChannels = 10;  // ARKit-named channels for the name route
 
 Shape68 toShape(const analysis::Landmarks& px) {
   Shape68 s{};
@@ -34,12 +38,37 @@ core::Result<AvatarDriver> AvatarDriver::create(const AvatarModel& model,
                                                 const analysis::ExpressionReader* reader) {
   auto motion = MotionModels::create(dynamics, seed);
   if (!motion) return std::unexpected(motion.error());
+  // The model expressions are solved on: the avatar itself, or the default head (name route).
   auto retarget = LandmarkRetargeter::create(model);
-  std::string note;
+  std::string note, route = retarget ? "landmark vertices" : "";
+  std::vector<std::pair<int, int>> transfer;
+  size_t solveChannels = model.channels.size();
+  if (!retarget) {
+    note = retarget.error().message;
+    const AvatarModel head = toAvatarModel(buildDefaultHead());
+    for (size_t h = 0; h < head.channels.size(); ++h)
+      for (size_t a = 0; a < model.channels.size(); ++a)
+        if (!head.channels[h].arkit.empty() && head.channels[h].arkit == model.channels[a].arkit)
+          transfer.emplace_back(static_cast<int>(h), static_cast<int>(a));
+    if (transfer.size() >= kMinArkitChannels) {
+      retarget = LandmarkRetargeter::create(head);
+      if (!retarget) return std::unexpected(retarget.error());
+      solveChannels = head.channels.size();
+      route = "ARKit names (default head)";
+      note.clear();
+      std::fprintf(stderr, "%s: no landmark vertices; its ARKit-named morphs take the weights "
+                   "solved on the default head by name (%zu channels)\n",
+                   model.sourcePath.c_str(), transfer.size());
+    } else {
+      transfer.clear();
+    }
+  }
   std::optional<LandmarkRetargeter> r;
   if (retarget) r.emplace(std::move(*retarget));
-  else note = retarget.error().message;
-  AvatarDriver d(std::move(*motion), std::move(r), model.channels.size(), note);
+  AvatarDriver d(std::move(*motion), std::move(r), solveChannels, model.channels.size());
+  d.note_ = note;
+  d.route_ = route;
+  d.transfer_ = std::move(transfer);
   d.neutral_ = dynamics.neutral;
   if (reader) {
     d.reader_ = reader;
@@ -52,24 +81,45 @@ core::Result<AvatarDriver> AvatarDriver::create(const AvatarModel& model,
       } else {
         d.note_ = map.error().message + "; the avatar follows the landmarks";
       }
+    } else if ((d.emotions_ = EmotionMorphs::create(model, reader->model().labels))) {
+      d.mode_ = DriveMode::kMimic;
+      d.route_ = "emotion morphs";
+      std::fprintf(stderr, "%s: no landmark vertices or ARKit morphs; emotion morphs from the "
+                   "reading's label: %s\n", model.sourcePath.c_str(),
+                   d.emotions_->describe(model, reader->model().labels).c_str());
+      d.note_.clear();
+    } else {
+      d.note_ += "; it has no ARKit-named morphs, and no morph named after a direction's label (" +
+                 [&] {
+                   std::string l;
+                   for (const std::string& s : reader->model().labels) l += (l.empty() ? "" : ", ") + s;
+                   return l;
+                 }() + ")";
     }
   }
+  if (!d.note_.empty() && d.route_.empty() && d.note_.find("follow the head pose") == std::string::npos)
+    d.note_ += ": the avatar can only follow the head pose";
   return d;
 }
 
 AvatarDriver::AvatarDriver(MotionModels motion, std::optional<LandmarkRetargeter> retarget,
-                           size_t channels, std::string note)
+                           size_t solveChannels, size_t channels)
     : motion_(std::move(motion)),
       retarget_(std::move(retarget)),
-      note_(std::move(note)),
       targets_(motion_.axisCount(), 0.0),
-      target_(channels, 0.0f),
+      target_(solveChannels, 0.0f),
+      solved_(solveChannels, 0.0f),
       markers_(kMarkers) {
   pose_.weights.assign(channels, 0.0f);
 }
 
 bool AvatarDriver::supports(DriveMode mode) const {
-  return mode == DriveMode::kLandmarks || map_ != nullptr;
+  switch (mode) {
+    case DriveMode::kLandmarks: return !emotions_;
+    case DriveMode::kMimic: return map_ != nullptr || emotions_.has_value();
+    case DriveMode::kRetarget: return map_ != nullptr;
+  }
+  return false;
 }
 
 void AvatarDriver::setMode(DriveMode mode) {
@@ -78,10 +128,18 @@ void AvatarDriver::setMode(DriveMode mode) {
   // The motion models take over from the pose shown (no jump): their state is reset to the
   // displayed weights' landmark displacements when entering a motion-model drive.
   if (mode_ != DriveMode::kRetarget && retarget_) {
-    std::copy(pose_.weights.begin(), pose_.weights.end(), target_.begin());
+    std::copy(solved_.begin(), solved_.end(), target_.begin());
     setWeightTargets();
     motion_.reset(targets_);
   }
+}
+
+void AvatarDriver::publish() {
+  if (transfer_.empty()) {
+    std::copy(solved_.begin(), solved_.end(), pose_.weights.begin());
+    return;
+  }
+  for (const auto& [from, to] : transfer_) pose_.weights[static_cast<size_t>(to)] = solved_[static_cast<size_t>(from)];
 }
 
 void AvatarDriver::setPersonNeutral(const analysis::Landmarks& neutralPx) {
@@ -142,7 +200,9 @@ void AvatarDriver::observe(const analysis::FaceFit& face, const analysis::Expres
     case DriveMode::kMimic:
       // A tracked face without a reading (e.g. its appearance could not be computed) keeps the
       // previous target.
-      if (reading.valid) {
+      if (emotions_) {
+        emotions_->setTarget(reading.valid ? reading.nearestDirection : -1, reading.radius);
+      } else if (reading.valid) {
         map_->atDisk(reading.point.x, reading.point.y, target_);
         setWeightTargets();
       }
@@ -150,7 +210,7 @@ void AvatarDriver::observe(const analysis::FaceFit& face, const analysis::Expres
     case DriveMode::kRetarget:
       if (face.appearance.size() == reader_->model().corpus.rows()) {
         map_->apply(face.appearance, target_);
-        std::copy(target_.begin(), target_.end(), pose_.weights.begin());
+        std::copy(target_.begin(), target_.end(), solved_.begin());
         lost_ = false;
       }
       break;
@@ -167,7 +227,10 @@ void AvatarDriver::observeDisk(cv::Point2f point) {
   }
 }
 
-void AvatarDriver::observeLost() { lost_ = true; }
+void AvatarDriver::observeLost() {
+  lost_ = true;
+  if (emotions_) emotions_->setTarget(-1, 0);
+}
 
 void AvatarDriver::stepHead(double dt) {
   // Towards the pose relative to its median (the person's rest pose), or back to straight ahead
@@ -185,17 +248,21 @@ void AvatarDriver::stepHead(double dt) {
 
 void AvatarDriver::step(double dt) {
   dt = std::max(0.0, dt);
-  if (mode_ == DriveMode::kRetarget) {
+  if (emotions_) {
+    emotions_->step(dt, pose_.weights);
+  } else if (mode_ == DriveMode::kRetarget) {
     if (lost_) {
       const float keep = static_cast<float>(std::exp(-dt / kRetargetRelaxTau));
-      for (float& w : pose_.weights) w *= keep;
+      for (float& w : solved_) w *= keep;
     }
+    publish();
   } else {
     motion_.step(lost_ ? std::span<const double>{} : std::span<const double>(targets_), dt);
     if (retarget_) {
       motion_.markerPositions(markers_);
       for (int i = 0; i < kMarkers; ++i) displacement_[i] = markers_[i] - neutral_[i];
-      retarget_->solve(displacement_, pose_.weights);
+      retarget_->solve(displacement_, solved_);
+      publish();
     }
   }
   stepHead(dt);

@@ -15,6 +15,12 @@
 //   landmarks (without a person model): the frame's 68 landmarks, in the canonical face frame
 //             relative to the person's neutral (estimated online as a running median, since
 //             faces rest most of the time), are the motion-model targets.
+// Which avatars (issue 11 item 3), in this order: the 68 landmark vertices stored in the file
+// (the default head: solved on the avatar itself); ARKit-named morphs without landmarks (e.g.
+// Ready Player Me, facecap): everything is solved on the generated default head and its weights
+// go to the avatar's channels of the same ARKit name, as "perfect sync" avatars are driven;
+// emotion-named morphs (emotion_morphs.h), from the reading's label and intensity (mimic only).
+// Otherwise only the head turns and expressionNote() says why.
 // Head yaw/pitch/roll come with the face (FaceFit::headPose, renderer convention); yaw and pitch
 // relative to their running medians (the person's rest pose towards the camera); smoothed with a
 // 0.1 s exponential filter; back to straight ahead when the face is lost.
@@ -30,6 +36,7 @@
 #include "analysis/fitting/face_fit.h"
 #include "analysis/person_model/expression_reader.h"
 #include "avatar/avatar_pose.h"
+#include "avatar/drive/emotion_morphs.h"
 #include "avatar/model/avatar_model.h"
 #include "avatar/motion/dynamics_params.h"
 #include "avatar/motion/motion_models.h"
@@ -72,13 +79,17 @@ class AvatarDriver {
   std::span<const float> weights() const { return pose_.weights; }
   HeadRotation head() const { return pose_.head; }
   const std::string& expressionNote() const { return note_; }
+  // How expressions reach this avatar: "landmark vertices", "ARKit names (default head)",
+  // "emotion morphs" or "" (head pose only).
+  const std::string& route() const { return route_; }
   const RetargetMap* retargetMap() const { return map_.get(); }
   void setNoise(bool on) { motion_.setNoiseEnabled(on); }
   MotionModels& motion() { return motion_; }
 
  private:
-  AvatarDriver(MotionModels motion, std::optional<LandmarkRetargeter> retarget, size_t channels,
-               std::string note);
+  AvatarDriver(MotionModels motion, std::optional<LandmarkRetargeter> retarget,
+               size_t solveChannels, size_t channels);
+  void publish();  // solved_ -> pose_.weights (through transfer_ on the name route)
   void setShapeTargets(const analysis::Landmarks& shapePx);
   void setWeightTargets();  // from target_ (avatar weights) through the landmark basis
   void observePose(const analysis::FaceFit& face);
@@ -89,7 +100,10 @@ class AvatarDriver {
   std::unique_ptr<RetargetMap> map_;  // with a person model
   const analysis::ExpressionReader* reader_ = nullptr;
   DriveMode mode_ = DriveMode::kLandmarks;
-  std::string note_;
+  std::string note_, route_;
+  std::vector<std::pair<int, int>> transfer_;  // (default-head channel, avatar channel)
+  std::optional<EmotionMorphs> emotions_;
+  std::vector<float> solved_;  // weights of the model solved on (the avatar or the default head)
   Shape68 neutral_{};        // motion models' neutral (canonical)
   Shape68 personNeutral_{};  // the person's neutral (canonical)
   bool haveNeutral_ = false, fixedNeutral_ = false;
