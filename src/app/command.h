@@ -34,5 +34,6 @@ void registerConfigCommands(CLI::App& app, CommandContext& context);    // confi
 void registerDynamicsCommands(CLI::App& app, CommandContext& context);  // train/eval-dynamics
 void registerCalibrateCommands(CLI::App& app, CommandContext& context); // calibrate, inspect
 void registerTrackerCommands(CLI::App& app, CommandContext& context);   // eval-tracker
+void registerLabelCommands(CLI::App& app, CommandContext& context);     // label
 
 }  // namespace mimic::app

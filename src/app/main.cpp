@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   mimic::app::registerDynamicsCommands(app, context);
   mimic::app::registerCalibrateCommands(app, context);
   mimic::app::registerTrackerCommands(app, context);
+  mimic::app::registerLabelCommands(app, context);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

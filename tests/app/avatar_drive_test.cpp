@@ -392,6 +392,39 @@ TEST_F(AvatarDrive, CalibrationReportCarriesTheAcdCurveAndTheHeldOutError) {
   EXPECT_GT(red, 50);
 }
 
+TEST_F(AvatarDrive, LabelCommandReadsDirectionsThroughEmfacsAndRenamesThem) {
+  const std::string copy = mimic::testing::processTmp() + "/label.model";
+  std::filesystem::copy_file(*modelPath_, copy, std::filesystem::copy_options::overwrite_existing);
+  const mimic::testing::RunResult list = mimic::testing::runMimic("label " + copy, "label_list");
+  ASSERT_EQ(list.exitCode, 0) << list.err;
+  // The directions the landmark measurements call sadness and joy (expression_labels.h) read
+  // as the same emotions through the avatar's ARKit weights and EMFACS: two routes agree.
+  const auto& labels = reader_->model().labels;
+  for (const char* emotion : {"sadness", "joy"}) {
+    const auto it = std::find(labels.begin(), labels.end(), emotion);
+    ASSERT_NE(it, labels.end()) << emotion;
+    const std::string line = "d" + std::to_string(it - labels.begin()) + " ";
+    const size_t at = list.out.find(line);
+    ASSERT_NE(at, std::string::npos) << list.out;
+    const std::string row = list.out.substr(at, list.out.find('\n', at) - at);
+    EXPECT_NE(row.find(std::string("EMFACS: ") + emotion), std::string::npos) << row;
+  }
+  const mimic::testing::RunResult renamed = mimic::testing::runMimic("label " + copy + " d1=contempt", "label_set");
+  ASSERT_EQ(renamed.exitCode, 0) << renamed.err;
+  auto m = analysis::loadPersonModel(copy);
+  ASSERT_TRUE(m) << m.error().message;
+  EXPECT_EQ(m->labels[1], "contempt");
+  auto r = analysis::ExpressionReader::create(std::make_shared<const analysis::PersonModel>(std::move(*m)));
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->label(1), "contempt") << "what read, replay and the trace show";
+  const mimic::testing::RunResult bad = mimic::testing::runMimic("label " + copy + " d99=x", "label_bad");
+  EXPECT_EQ(bad.exitCode, 2);
+  EXPECT_NE(bad.err.find("no direction 99"), std::string::npos) << bad.err;
+  const mimic::testing::RunResult noEq = mimic::testing::runMimic("label " + copy + " surprise", "label_noeq");
+  EXPECT_EQ(noEq.exitCode, 2);
+  EXPECT_NE(noEq.err.find("expected dN=name"), std::string::npos) << noEq.err;
+}
+
 TEST(AvatarDriveFranck, BothDrivesSmileOnTheLaughsAndMimicIsSmoother) {
   // franck.webm (fetched by scripts/setup): Franck laughs around frames 40-100, then talks
   // calmly. A person model from its first 600 frames; the first 300 frames replayed.
