@@ -61,3 +61,21 @@ find_package(meshoptimizer REQUIRED)
 target_link_libraries(mimic_tests_avatar PRIVATE meshoptimizer::meshoptimizer)
 # The loader and retargeter tests read the default avatar that the build writes.
 add_dependencies(mimic_tests_avatar default_avatar)
+# The fake V4L2 camera (tests/fake_v4l2): an LD_PRELOAD shim that plays a recording into the
+# real V4l2Source code, and the tests that run under it. Label "fakecam", not "capture": the
+# ASan run of scripts/test selects the capture label, and a non-ASan shim cannot be preloaded
+# into an ASan binary; the main ctest run (everything but gl) runs them.
+add_library(fake_v4l2 SHARED fake_v4l2/fake_v4l2.cpp fake_v4l2/fake_v4l2_media.cpp)
+set_target_properties(fake_v4l2 PROPERTIES CXX_VISIBILITY_PRESET hidden)  # exports: MIMIC_EXPORT
+target_link_libraries(fake_v4l2 PRIVATE opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio
+                      Threads::Threads ${CMAKE_DL_LIBS})
+add_executable(mimic_tests_fakecam fake_v4l2/fake_camera_test.cpp)
+target_include_directories(mimic_tests_fakecam PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(mimic_tests_fakecam PRIVATE mimic::capture opencv_videoio GTest::gtest
+                      GTest::gtest_main ${CMAKE_DL_LIBS})
+target_compile_definitions(mimic_tests_fakecam PRIVATE ${MIMIC_TEST_DEFS}
+                           MIMIC_BINARY="$<TARGET_FILE:mimic>"
+                           MIMIC_FAKE_V4L2_LIB="$<TARGET_FILE:fake_v4l2>")
+add_dependencies(mimic_tests_fakecam fake_v4l2 mimic)
+gtest_discover_tests(mimic_tests_fakecam DISCOVERY_TIMEOUT 60 PROPERTIES LABELS fakecam
+                     ENVIRONMENT "LD_PRELOAD=$<TARGET_FILE:fake_v4l2>")

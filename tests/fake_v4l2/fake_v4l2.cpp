@@ -2,9 +2,10 @@
 // V4l2Source code and plays a recording into its mmap streaming buffers.
 //
 // It intercepts open/open64/openat/openat64/__open_2/__open64_2 of one path, and ioctl, mmap,
-// mmap64, munmap and close on the fds it returned (V4l2Source calls nothing else on it, no stat); everything else goes to libc
-// (dlsym(RTLD_NEXT)). The fd handed out is the read end of a pipe: a producer thread writes one
-// byte per filled buffer (and one per simulated spurious wake-up), so the caller's real poll()
+// mmap64, munmap and close on the fds it returned (V4l2Source calls nothing else on the device:
+// no stat, checked with strace); everything else goes to libc (dlsym(RTLD_NEXT)). The fd
+// handed out is the read end of a pipe: a producer thread writes one byte per filled buffer
+// (and one per simulated spurious wake-up), so the caller's real poll()
 // works unchanged and DQBUF on an empty queue is a natural EAGAIN. Buffers live in a memfd that
 // the shim and the caller both map (MAP_SHARED), so munmap of the caller's view needs no care.
 // Like a UVC driver: the only size offered is the configured one (S_FMT adjusts to it), S_FMT
@@ -59,15 +60,14 @@
 #include <deque>
 #include <map>
 #include <mutex>
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
-#include <opencv2/videoio.hpp>
+#include <opencv2/core/mat.hpp>
 #include <random>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include "fake_v4l2_api.h"
+#include "fake_v4l2_media.h"
 
 namespace {
 
@@ -94,39 +94,14 @@ MunmapFn realMunmap() {
   return fn;
 }
 
-int envInt(const char* name, int fallback) {
-  const char* v = std::getenv(name);
-  return v && *v ? std::atoi(v) : fallback;
+std::string devicePath() {
+  const char* v = std::getenv("MIMIC_FAKE_V4L2_DEVICE");
+  return v && *v ? v : "/dev/video-mimic-fake";
 }
-std::string envString(const char* name, const char* fallback) {
-  const char* v = std::getenv(name);
-  return v && *v ? v : fallback;
-}
-std::string devicePath() { return envString("MIMIC_FAKE_V4L2_DEVICE", "/dev/video-mimic-fake"); }
 int64_t nowUs() {
   return std::chrono::duration_cast<std::chrono::microseconds>(Clock::now().time_since_epoch())
       .count();
 }
-
-struct Format {
-  uint32_t fourcc;
-  const char* name;
-  const char* description;
-};
-const Format kFormats[] = {{V4L2_PIX_FMT_MJPEG, "mjpeg", "Motion-JPEG"},
-                           {V4L2_PIX_FMT_YUYV, "yuyv", "YUYV 4:2:2"},
-                           {V4L2_PIX_FMT_H264, "h264", "H.264"},
-                           {V4L2_PIX_FMT_NV12, "nv12", "Y/CbCr 4:2:0"}};
-
-struct Config {
-  std::string video;
-  std::vector<Format> formats;
-  int width = 0, height = 0, fps = 30, maxFrames = 300, stridePad = 0;
-  bool loop = true, noDht = false, log = false;
-  int eagainEvery = 0, eagainBurst = 3, jitterMs = 0, slowEvery = 0, slowMs = 0, errorEvery = 0;
-  int disconnectAfter = 0, disconnects = 1, goneMs = 1000;
-  bool disconnectByDqbuf = false;
-};
 
 struct Buffer {
   size_t offset = 0;
@@ -160,10 +135,11 @@ struct Device {
 std::mutex gMutex, gLoadMutex;
 std::atomic<int> gDeviceCount{0}, gMappingCount{0};
 bool gConfigLoaded = false;
-Config gConfig;
-std::vector<cv::Mat> gFrames;  // the recording, BGR at the offered size
-std::map<int, Device*> gDevices;
-std::map<uintptr_t, std::pair<size_t, Device*>> gMappings;  // the caller's views
+// Never destroyed: a producer thread may still run while the process exits.
+fake_v4l2::Config& gConfig = *new fake_v4l2::Config;
+std::vector<cv::Mat>& gFrames = *new std::vector<cv::Mat>;  // the recording, BGR, offered size
+std::map<int, Device*>& gDevices = *new std::map<int, Device*>;
+auto& gMappings = *new std::map<uintptr_t, std::pair<size_t, Device*>>;  // the caller's views
 MimicFakeV4l2Stats gStats{};
 int64_t gGoneUntilUs = 0;
 int gVanished = 0;
@@ -178,109 +154,20 @@ void logf(const char* format, ...) {
   va_end(args);
 }
 
+// Reads the configuration and the recording (called with gLoadMutex, not gMutex, held).
 bool loadConfig() {
-  Config c;
-  c.video = envString("MIMIC_FAKE_V4L2_VIDEO", "");
-  const std::string list = envString("MIMIC_FAKE_V4L2_FORMATS", "mjpeg,yuyv");
-  size_t start = 0;
-  while (start <= list.size()) {
-    const size_t comma = std::min(list.find(',', start), list.size());
-    const std::string name = list.substr(start, comma - start);
-    for (const Format& f : kFormats)
-      if (name == f.name) c.formats.push_back(f);
-    start = comma + 1;
-  }
-  std::sscanf(envString("MIMIC_FAKE_V4L2_SIZE", "").c_str(), "%dx%d", &c.width, &c.height);
-  c.fps = std::max(1, envInt("MIMIC_FAKE_V4L2_FPS", 30));
-  c.maxFrames = std::max(1, envInt("MIMIC_FAKE_V4L2_MAX_FRAMES", 300));
-  c.stridePad = std::max(0, envInt("MIMIC_FAKE_V4L2_STRIDE_PAD", 0));
-  c.loop = envInt("MIMIC_FAKE_V4L2_LOOP", 1) != 0;
-  c.noDht = envInt("MIMIC_FAKE_V4L2_NO_DHT", 0) != 0;
-  c.log = envInt("MIMIC_FAKE_V4L2_LOG", 0) != 0;
-  c.eagainEvery = envInt("MIMIC_FAKE_V4L2_EAGAIN_EVERY", 0);
-  c.eagainBurst = envInt("MIMIC_FAKE_V4L2_EAGAIN_BURST", 3);
-  c.jitterMs = envInt("MIMIC_FAKE_V4L2_JITTER_MS", 0);
-  c.slowEvery = envInt("MIMIC_FAKE_V4L2_SLOW_EVERY", 0);
-  c.slowMs = envInt("MIMIC_FAKE_V4L2_SLOW_MS", 0);
-  c.errorEvery = envInt("MIMIC_FAKE_V4L2_ERROR_EVERY", 0);
-  c.disconnectAfter = envInt("MIMIC_FAKE_V4L2_DISCONNECT_AFTER", 0);
-  c.disconnects = envInt("MIMIC_FAKE_V4L2_DISCONNECTS", 1);
-  c.goneMs = envInt("MIMIC_FAKE_V4L2_GONE_MS", 1000);
-  c.disconnectByDqbuf = envString("MIMIC_FAKE_V4L2_DISCONNECT_MODE", "hup") == "dqbuf";
-  gConfig = c;
-  gFrames.clear();
-  if (const int absentMs = envInt("MIMIC_FAKE_V4L2_ABSENT_MS", 0); absentMs > 0) {
+  const int absentMs = fake_v4l2::readConfig(gConfig);
+  if (absentMs > 0) {
     std::lock_guard lock(gMutex);
     gGoneUntilUs = nowUs() + int64_t(absentMs) * 1000;
   }
-  if (c.video.empty()) {
-    std::fprintf(stderr, "fake_v4l2: MIMIC_FAKE_V4L2_VIDEO is not set\n");
-    return false;
-  }
-  cv::VideoCapture capture(c.video);
-  cv::Mat frame;
-  while (int(gFrames.size()) < c.maxFrames && capture.read(frame) && !frame.empty()) {
-    if (gConfig.width <= 0 || gConfig.height <= 0) {
-      gConfig.width = frame.cols & ~1;  // YUYV needs an even width
-      gConfig.height = frame.rows;
-    }
-    cv::Mat sized;
-    if (frame.cols == gConfig.width && frame.rows == gConfig.height) sized = frame.clone();
-    else cv::resize(frame, sized, cv::Size(gConfig.width, gConfig.height), 0, 0, cv::INTER_AREA);
-    gFrames.push_back(sized);
-  }
-  if (gFrames.empty()) {
-    std::fprintf(stderr, "fake_v4l2: cannot read frames from %s\n", c.video.c_str());
-    return false;
-  }
-  return true;
-}
-
-// BT.601 limited range, as UVC cameras send it (the inverse of capture/pixel_convert.h).
-void bgrToYuyv(const cv::Mat& bgr, int bytesPerLine, std::vector<uint8_t>& out) {
-  out.assign(size_t(bytesPerLine) * bgr.rows, 0);
-  auto clamp = [](double v) { return uint8_t(std::clamp(std::lround(v), 0L, 255L)); };
-  for (int y = 0; y < bgr.rows; ++y) {
-    const uint8_t* p = bgr.ptr<uint8_t>(y);
-    uint8_t* o = out.data() + size_t(y) * bytesPerLine;
-    for (int x = 0; x + 1 < bgr.cols; x += 2, p += 6, o += 4) {
-      double r[2], g[2], b[2];
-      for (int i = 0; i < 2; ++i) {
-        b[i] = p[3 * i] / 255.0, g[i] = p[3 * i + 1] / 255.0, r[i] = p[3 * i + 2] / 255.0;
-        o[2 * i] = clamp(16 + 65.481 * r[i] + 128.553 * g[i] + 24.966 * b[i]);
-      }
-      const double rm = (r[0] + r[1]) / 2, gm = (g[0] + g[1]) / 2, bm = (b[0] + b[1]) / 2;
-      o[1] = clamp(128 - 37.797 * rm - 74.203 * gm + 112.0 * bm);
-      o[3] = clamp(128 + 112.0 * rm - 93.786 * gm - 18.214 * bm);
-    }
-  }
-}
-
-// Drops the DHT segments (FF C4) of a JPEG's header, as webcams that rely on T.81 K.3 do.
-std::vector<uint8_t> stripDht(const std::vector<uint8_t>& jpeg) {
-  std::vector<uint8_t> out(jpeg.begin(), jpeg.begin() + 2);
-  size_t i = 2;
-  while (i + 4 <= jpeg.size() && jpeg[i] == 0xFF) {
-    const uint8_t marker = jpeg[i + 1];
-    const size_t length = size_t(jpeg[i + 2]) << 8 | jpeg[i + 3];
-    if (marker == 0xDA) break;  // SOS: the rest is entropy-coded data
-    if (marker != 0xC4) out.insert(out.end(), jpeg.begin() + i, jpeg.begin() + i + 2 + length);
-    i += 2 + length;
-  }
-  out.insert(out.end(), jpeg.begin() + std::min(i, jpeg.size()), jpeg.end());
-  return out;
+  return fake_v4l2::loadRecording(gConfig, gFrames);
 }
 
 void encodeFrames(Device& d) {
   d.encoded.assign(gFrames.size(), {});
-  for (size_t i = 0; i < gFrames.size(); ++i) {
-    if (d.fourcc == V4L2_PIX_FMT_MJPEG) {
-      cv::imencode(".jpg", gFrames[i], d.encoded[i], {cv::IMWRITE_JPEG_QUALITY, 92});
-      if (gConfig.noDht) d.encoded[i] = stripDht(d.encoded[i]);
-    } else if (d.fourcc == V4L2_PIX_FMT_YUYV) {
-      bgrToYuyv(gFrames[i], d.bytesPerLine, d.encoded[i]);
-    }  // other formats: empty frames (nothing here decodes them)
-  }
+  for (size_t i = 0; i < gFrames.size(); ++i)
+    d.encoded[i] = fake_v4l2::encodeFrame(gFrames[i], d.fourcc, d.bytesPerLine, gConfig.noDht);
 }
 
 void wakeReader(Device& d) {
@@ -316,7 +203,8 @@ void produce(Device* dp) {
     if (gConfig.jitterMs > 0)
       waitMs = std::max(1.0, intervalMs + std::uniform_real_distribution<double>(
                                               -gConfig.jitterMs, gConfig.jitterMs)(random));
-    if (gConfig.slowEvery > 0 && tick > 0 && tick % gConfig.slowEvery == 0) waitMs += gConfig.slowMs;
+    if (gConfig.slowEvery > 0 && tick > 0 && tick % gConfig.slowEvery == 0)
+      waitMs += gConfig.slowMs;
     next += std::chrono::microseconds(int64_t(waitMs * 1000));
     d.wake.wait_until(lock, next, [&] { return d.stopProducer; });
     if (d.stopProducer) break;
@@ -425,7 +313,7 @@ int fakeOpen(int flags) {
 void setFormat(Device& d, v4l2_format& f) {
   uint32_t fourcc = f.fmt.pix.pixelformat;
   bool offered = false;
-  for (const Format& o : gConfig.formats) offered = offered || o.fourcc == fourcc;
+  for (const fake_v4l2::Format& o : gConfig.formats) offered = offered || o.fourcc == fourcc;
   if (!offered) fourcc = gConfig.formats.empty() ? V4L2_PIX_FMT_YUYV : gConfig.formats[0].fourcc;
   d.fourcc = fourcc;
   d.width = gConfig.width;
@@ -493,7 +381,7 @@ int fakeIoctl(Device& d, unsigned long request, void* arg, std::unique_lock<std:
       auto& desc = *static_cast<v4l2_fmtdesc*>(arg);
       if (desc.type != V4L2_BUF_TYPE_VIDEO_CAPTURE || desc.index >= gConfig.formats.size())
         return fail(EINVAL);
-      const Format& f = gConfig.formats[desc.index];
+      const fake_v4l2::Format& f = gConfig.formats[desc.index];
       desc.pixelformat = f.fourcc;
       desc.flags = f.fourcc == V4L2_PIX_FMT_YUYV ? 0 : V4L2_FMT_FLAG_COMPRESSED;
       std::snprintf(reinterpret_cast<char*>(desc.description), sizeof desc.description, "%s",
@@ -518,7 +406,8 @@ int fakeIoctl(Device& d, unsigned long request, void* arg, std::unique_lock<std:
       p.parm.capture.timeperframe = {1, uint32_t(gConfig.fps)};
       return 0;
     }
-    case VIDIOC_REQBUFS: return requestBuffers(d, *static_cast<v4l2_requestbuffers*>(arg));
+    case VIDIOC_REQBUFS:
+      return requestBuffers(d, *static_cast<v4l2_requestbuffers*>(arg));
     case VIDIOC_QUERYBUF:
     case VIDIOC_QBUF: {
       auto& b = *static_cast<v4l2_buffer*>(arg);
@@ -538,7 +427,8 @@ int fakeIoctl(Device& d, unsigned long request, void* arg, std::unique_lock<std:
     }
     case VIDIOC_DQBUF: {
       auto& b = *static_cast<v4l2_buffer*>(arg);
-      if (b.type != V4L2_BUF_TYPE_VIDEO_CAPTURE || b.memory != V4L2_MEMORY_MMAP) return fail(EINVAL);
+      if (b.type != V4L2_BUF_TYPE_VIDEO_CAPTURE || b.memory != V4L2_MEMORY_MMAP)
+        return fail(EINVAL);
       if (!d.streaming) return fail(EINVAL);
       char byte;
       [[maybe_unused]] ssize_t got = ::read(d.fd, &byte, 1);  // one wake-up consumed
@@ -570,7 +460,8 @@ int fakeIoctl(Device& d, unsigned long request, void* arg, std::unique_lock<std:
     case VIDIOC_STREAMOFF:
       stopStreaming(d, lock);
       return 0;
-    default: return fail(ENOTTY);
+    default:
+      return fail(ENOTTY);
   }
 }
 
@@ -587,29 +478,23 @@ extern "C" {
 
 #define MIMIC_EXPORT __attribute__((visibility("default")))
 // open and friends: the fake path is served here, anything else goes to libc with its mode.
-#define MIMIC_OPEN(name, ...)                                         \
-  MIMIC_EXPORT int name(__VA_ARGS__ const char* path, int flags, ...) { \
-    mode_t mode = 0;                                                  \
-    if (flags & (O_CREAT | O_TMPFILE)) {                              \
-      va_list args;                                                   \
-      va_start(args, flags);                                          \
-      mode = va_arg(args, mode_t);                                    \
-      va_end(args);                                                   \
-    }                                                                 \
-    if (isFakePath(path)) return fakeOpen(flags);                     \
-    static auto fn = real<int (*)(__VA_ARGS__ const char*, int, ...)>(#name);
-MIMIC_OPEN(open)
-  return fn(path, flags, mode);
-}
-MIMIC_OPEN(open64)
-  return fn(path, flags, mode);
-}
-MIMIC_OPEN(openat, int dir,)
-  return fn(dir, path, flags, mode);
-}
-MIMIC_OPEN(openat64, int dir,)
-  return fn(dir, path, flags, mode);
-}
+#define MIMIC_OPEN(name, params, args)               \
+  MIMIC_EXPORT int name params {                     \
+    mode_t mode = 0;                                 \
+    if (flags & (O_CREAT | O_TMPFILE)) {             \
+      va_list list;                                  \
+      va_start(list, flags);                         \
+      mode = va_arg(list, mode_t);                   \
+      va_end(list);                                  \
+    }                                                \
+    if (isFakePath(path)) return fakeOpen(flags);    \
+    static auto fn = real<decltype(&::name)>(#name); \
+    return fn args;                                  \
+  }
+MIMIC_OPEN(open, (const char* path, int flags, ...), (path, flags, mode))
+MIMIC_OPEN(open64, (const char* path, int flags, ...), (path, flags, mode))
+MIMIC_OPEN(openat, (int dir, const char* path, int flags, ...), (dir, path, flags, mode))
+MIMIC_OPEN(openat64, (int dir, const char* path, int flags, ...), (dir, path, flags, mode))
 MIMIC_EXPORT int __open_2(const char* path, int flags) {  // _FORTIFY_SOURCE's open
   if (isFakePath(path)) return fakeOpen(flags);
   static auto fn = real<int (*)(const char*, int)>("__open_2");

@@ -8,8 +8,8 @@
 extern "C" {
 
 struct MimicFakeV4l2Stats {
-  int64_t opens;            // successful opens of the fake device
-  int64_t opensWhileGone;   // opens refused (ENOENT) while the device was away
+  int64_t opens;           // successful opens of the fake device
+  int64_t opensWhileGone;  // opens refused (ENOENT) while the device was away
   int64_t closes;
   int64_t streamons;
   int64_t qbufs, dqbufs;
@@ -19,12 +19,12 @@ struct MimicFakeV4l2Stats {
   int64_t framesDropped;    // ticks with no queued buffer
   int64_t errorBuffers;     // buffers flagged V4L2_BUF_FLAG_ERROR
   int64_t disconnects;
-  int64_t goneAtUs, backAtUs;  // CLOCK_MONOTONIC of the last disconnection and its end
-  int64_t busyReqbufs;         // REQBUFS refused because buffers were still mapped
-  int64_t mappingsLeftAtClose; // buffer views still mapped when their fd was closed
-  int64_t signalOverflows;     // wake-up bytes that did not fit in the pipe
-  int64_t openDevices;         // fds open now
-  int64_t liveMappings;        // buffer views mapped now
+  int64_t goneAtUs, backAtUs;   // CLOCK_MONOTONIC of the last disconnection and its end
+  int64_t busyReqbufs;          // REQBUFS refused because buffers were still mapped
+  int64_t mappingsLeftAtClose;  // buffer views still mapped when their fd was closed
+  int64_t signalOverflows;      // wake-up bytes that did not fit in the pipe
+  int64_t openDevices;          // fds open now
+  int64_t liveMappings;         // buffer views mapped now
 };
 
 using MimicFakeV4l2LoadedFn = int (*)(void);
