@@ -88,7 +88,9 @@ core::Result<PipelineSummary> runPipeline(capture::FrameSource& source,
 
   std::thread captureThread([&] {
     for (;;) {
-      if (options.maxFrames >= 0 && framesCaptured.load() >= options.maxFrames) break;
+      // Live: the main thread counts (the mailboxes drop frames a slow stage has no time for).
+      if (!options.live && options.maxFrames >= 0 && framesCaptured.load() >= options.maxFrames)
+        break;
       const int64_t t0 = core::monotonicNowUs();
       auto next = source.next();
       if (!next) {
@@ -198,6 +200,10 @@ core::Result<PipelineSummary> runPipeline(capture::FrameSource& source,
     ++summary.framesProcessed;
     if (item.face.ok()) ++summary.framesTracked;
     if (item.reading.valid) ++summary.framesRead;
+    if (options.live && options.maxFrames >= 0 && summary.framesProcessed >= options.maxFrames) {
+      stopUpstream();
+      break;
+    }
   }
   captureThread.join();
   analysisThread.join();

@@ -26,7 +26,8 @@ struct PipelineOptions {
   bool headless = false;      // no window
   std::string outPath;        // overlay video, optional
   std::string tracePath;      // JSONL trace, optional
-  int64_t maxFrames = -1;     // stop after this many captured frames (-1 = all)
+  int64_t maxFrames = -1;     // stop after this many frames (-1 = all): captured (replay, where
+                              // all are processed), processed (live, where mailboxes drop some)
   std::string title = "mimic";
   const analysis::ExpressionReader* reader = nullptr;  // person model: read expressions
   bool readLayout = false;    // camera + large disk (mimic read) instead of camera + avatar

@@ -439,8 +439,9 @@ TEST_F(FakeCameraLive, LiveSurvivesTheCameraVanishing) {
                             " --headless --max-frames 40 --trace " + dir + "/vanish.jsonl",
                         "vanish");
   ASSERT_EQ(r.exitCode, 0) << r.err;
-  EXPECT_NE(r.err.find("/dev/video-mimic-fake: camera lost"), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("/dev/video-mimic-fake: camera back"), std::string::npos) << r.err;
+  const std::string log = r.out + r.err;  // spdlog writes to stdout
+  EXPECT_NE(log.find("/dev/video-mimic-fake: camera lost"), std::string::npos) << log;
+  EXPECT_NE(log.find("/dev/video-mimic-fake: camera back"), std::string::npos) << log;
   const Trace t = readTrace(dir + "/vanish.jsonl");
   EXPECT_EQ(t.lines, 40);
   EXPECT_GE(t.ok, 30);
