@@ -77,5 +77,5 @@ target_compile_definitions(mimic_tests_fakecam PRIVATE ${MIMIC_TEST_DEFS}
                            MIMIC_BINARY="$<TARGET_FILE:mimic>"
                            MIMIC_FAKE_V4L2_LIB="$<TARGET_FILE:fake_v4l2>")
 add_dependencies(mimic_tests_fakecam fake_v4l2 mimic)
-gtest_discover_tests(mimic_tests_fakecam DISCOVERY_TIMEOUT 60 PROPERTIES LABELS fakecam
+gtest_discover_tests(mimic_tests_fakecam DISCOVERY_TIMEOUT 60 PROPERTIES LABELS fakecam TIMEOUT 120
                      ENVIRONMENT "LD_PRELOAD=$<TARGET_FILE:fake_v4l2>")

@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 #include <sstream>
 #include <thread>
@@ -218,6 +219,54 @@ TEST_F(FakeCamera, AutoPrefersMjpegAndYuyvCanBeAskedFor) {
   EXPECT_EQ((*yuyv)->pixelFormat(), uint32_t(V4L2_PIX_FMT_YUYV));
   expectRecordingFrames(read(**yuyv, 5), 3.0);
   yuyv->reset();
+  expectReleased();
+}
+
+TEST_F(FakeCamera, TheDriversSizeAndRateAreWhatTheSourceReports) {
+  setVar("SIZE", "320x240");
+  setVar("FPS", "15");
+  {
+    auto source = V4l2Source::open(camera("yuyv"));
+    ASSERT_TRUE(source) << source.error().message;
+    EXPECT_EQ((*source)->describe(), "/dev/video-mimic-fake 320x240 YUYV 15 fps");
+    EXPECT_EQ((*source)->width(), 320);
+    EXPECT_EQ((*source)->height(), 240);
+    EXPECT_EQ((*source)->nominalFps(), 15.0);
+    const auto frames = read(**source, 8);
+    ASSERT_EQ(frames.size(), 8u);
+    for (const Frame& f : frames) {
+      ASSERT_EQ(f.bgr.size(), cv::Size(320, 240));
+      cv::Mat expected;
+      cv::resize(recording()[f.seq % 72], expected, cv::Size(320, 240), 0, 0, cv::INTER_AREA);
+      EXPECT_LT(meanAbsDiff(f.bgr, expected), 3.0) << "frame " << f.seq;
+    }
+    const double meanGapMs = (frames.back().timestampUs - frames.front().timestampUs) / 1000.0 / 7;
+    EXPECT_NEAR(meanGapMs, 1000.0 / 15, 8);
+  }
+  EXPECT_NE(log_.str().find("requested 30 fps, the driver chose 15 fps"), std::string::npos)
+      << log_.str();
+  expectReleased();
+}
+
+TEST_F(FakeCamera, ARecordingThatEndsStallsTheStreamUntilInterrupted) {
+  setVar("MAX_FRAMES", "10");
+  setVar("LOOP", "0");
+  auto source = V4l2Source::open(camera());
+  ASSERT_TRUE(source) << source.error().message;
+  std::vector<int64_t> seqs;
+  std::thread interrupter([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1200));  // 10 frames take ~330 ms
+    (*source)->interrupt();
+  });
+  for (;;) {
+    auto frame = (*source)->next();
+    ASSERT_TRUE(frame) << frame.error().message;
+    if (!*frame) break;
+    seqs.push_back((*frame)->seq);
+  }
+  interrupter.join();
+  EXPECT_EQ(seqs, (std::vector<int64_t>{0, 1, 2, 3, 4, 5, 6, 7, 8, 9}));
+  source->reset();
   expectReleased();
 }
 
