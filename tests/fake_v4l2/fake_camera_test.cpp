@@ -144,6 +144,19 @@ class FakeCamera : public ::testing::Test {
       }
     }
   }
+  // Sequence numbers in [first, last] of `frames` that are missing.
+  static std::vector<int64_t> missing(const std::vector<Frame>& frames) {
+    std::vector<int64_t> out;
+    for (size_t i = 1; i < frames.size(); ++i)
+      for (int64_t s = frames[i - 1].seq + 1; s < frames[i].seq; ++s) out.push_back(s);
+    return out;
+  }
+  // 8 buffers: a test process starved for up to ~260 ms still loses nothing to the driver.
+  core::CameraConfig roomyCamera() const {
+    core::CameraConfig config = camera();
+    config.buffers = 8;
+    return config;
+  }
   // After the source is gone: nothing left open or mapped, no buffer freed while mapped.
   void expectReleased() {
     const MimicFakeV4l2Stats s = stats();
@@ -251,21 +264,22 @@ TEST_F(FakeCamera, TheDriversSizeAndRateAreWhatTheSourceReports) {
 TEST_F(FakeCamera, ARecordingThatEndsStallsTheStreamUntilInterrupted) {
   setVar("MAX_FRAMES", "10");
   setVar("LOOP", "0");
-  auto source = V4l2Source::open(camera());
+  auto source = V4l2Source::open(roomyCamera());
   ASSERT_TRUE(source) << source.error().message;
-  std::vector<int64_t> seqs;
+  const auto frames = read(**source, 10);
+  ASSERT_EQ(frames.size(), 10u);
+  EXPECT_EQ(frames.back().seq - frames.front().seq, 9);
   std::thread interrupter([&] {
-    std::this_thread::sleep_for(std::chrono::milliseconds(1200));  // 10 frames take ~330 ms
+    std::this_thread::sleep_for(std::chrono::milliseconds(400));  // 12 frame intervals
     (*source)->interrupt();
   });
-  for (;;) {
-    auto frame = (*source)->next();
-    ASSERT_TRUE(frame) << frame.error().message;
-    if (!*frame) break;
-    seqs.push_back((*frame)->seq);
-  }
+  const int64_t start = core::monotonicNowUs();
+  auto frame = (*source)->next();  // no 11th frame: waits until interrupted
+  const int64_t waitedUs = core::monotonicNowUs() - start;
   interrupter.join();
-  EXPECT_EQ(seqs, (std::vector<int64_t>{0, 1, 2, 3, 4, 5, 6, 7, 8, 9}));
+  ASSERT_TRUE(frame) << frame.error().message;
+  EXPECT_FALSE(*frame) << "frame " << (*frame)->seq << " after the end of the recording";
+  EXPECT_GE(waitedUs, 300'000);
   source->reset();
   expectReleased();
 }
@@ -290,19 +304,20 @@ TEST_F(FakeCamera, AMissingRequestedFormatNamesWhatIsOffered) {
   expectReleased();
 }
 
+// "Lose nothing": every gap in the sequence is a frame the driver itself dropped because the
+// test held every buffer (counted by the shim; normally none), never one lost by V4l2Source.
 TEST_F(FakeCamera, EagainSpikesLoseNoFrame) {
   setVar("EAGAIN_EVERY", "2");
   setVar("EAGAIN_BURST", "5");
   {
-    auto source = V4l2Source::open(camera());
+    auto source = V4l2Source::open(roomyCamera());
     ASSERT_TRUE(source) << source.error().message;
     const auto frames = read(**source, 30);
     const MimicFakeV4l2Stats s = stats();  // (frames drop once the test stops reading)
     EXPECT_GE(s.eagains, 30) << "DQBUF must have said EAGAIN on the spurious wake-ups";
-    EXPECT_EQ(s.framesDropped, 0);
     ASSERT_EQ(frames.size(), 30u);
     expectRecordingFrames(frames, 3.0);
-    for (size_t i = 1; i < frames.size(); ++i) EXPECT_EQ(frames[i].seq, frames[i - 1].seq + 1);
+    EXPECT_LE(int64_t(missing(frames).size()), s.framesDropped);
   }
   expectReleased();
 }
@@ -312,14 +327,15 @@ TEST_F(FakeCamera, IrregularAndSlowFramesKeepTheStream) {
   setVar("SLOW_EVERY", "7");
   setVar("SLOW_MS", "600");
   {
-    auto source = V4l2Source::open(camera());
+    auto source = V4l2Source::open(roomyCamera());
     ASSERT_TRUE(source) << source.error().message;
     const auto frames = read(**source, 24);
+    const MimicFakeV4l2Stats s = stats();
     ASSERT_EQ(frames.size(), 24u);
     expectRecordingFrames(frames, 3.0);
+    EXPECT_LE(int64_t(missing(frames).size()), s.framesDropped);
     int64_t longestGapUs = 0, shortestGapUs = INT64_MAX;
     for (size_t i = 1; i < frames.size(); ++i) {
-      EXPECT_EQ(frames[i].seq, frames[i - 1].seq + 1);
       const int64_t gap = frames[i].timestampUs - frames[i - 1].timestampUs;
       longestGapUs = std::max(longestGapUs, gap);
       shortestGapUs = std::min(shortestGapUs, gap);
@@ -331,18 +347,20 @@ TEST_F(FakeCamera, IrregularAndSlowFramesKeepTheStream) {
 }
 
 TEST_F(FakeCamera, CorruptBuffersAreSkippedAndReported) {
-  setVar("ERROR_EVERY", "4");
+  setVar("ERROR_EVERY", "4");  // sequence 3, 7, 11, ... flagged
   {
-    auto source = V4l2Source::open(camera());
+    auto source = V4l2Source::open(roomyCamera());
     ASSERT_TRUE(source) << source.error().message;
     const auto frames = read(**source, 15);
-    EXPECT_EQ(stats().framesDropped, 0);
+    const MimicFakeV4l2Stats s = stats();
     ASSERT_EQ(frames.size(), 15u);
     expectRecordingFrames(frames, 3.0);
-    // Buffers 4, 8, 12, 16 (sequence 3, 7, 11, 15) were flagged: exactly those are missing.
-    std::vector<int64_t> seqs;
-    for (const Frame& f : frames) seqs.push_back(f.seq);
-    EXPECT_EQ(seqs, (std::vector<int64_t>{0, 1, 2, 4, 5, 6, 8, 9, 10, 12, 13, 14, 16, 17, 18}));
+    EXPECT_GE(frames.back().seq, 18);
+    int64_t flagged = 0, other = 0;
+    for (const int64_t seq : missing(frames)) ++((seq + 1) % 4 == 0 ? flagged : other);
+    for (const Frame& f : frames) EXPECT_NE((f.seq + 1) % 4, 0) << "flagged frame " << f.seq;
+    EXPECT_EQ(flagged, (frames.back().seq + 1) / 4) << "every flagged frame skipped";
+    EXPECT_LE(other, s.framesDropped);
   }
   EXPECT_NE(log_.str().find("/dev/video-mimic-fake: skipped a frame (the driver flagged the "
                             "buffer as corrupt); 1 skipped so far"),

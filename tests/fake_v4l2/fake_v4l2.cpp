@@ -30,7 +30,8 @@
 //                                readable, DQBUF says EAGAIN); burst default 3
 //   MIMIC_FAKE_V4L2_JITTER_MS    frame intervals uniform in [T-J, T+J] ms (at least 1 ms)
 //   MIMIC_FAKE_V4L2_SLOW_EVERY / _SLOW_MS  every N-th frame comes M ms late
-//   MIMIC_FAKE_V4L2_ERROR_EVERY  every N-th filled buffer is flagged V4L2_BUF_FLAG_ERROR
+//   MIMIC_FAKE_V4L2_ERROR_EVERY  every N-th frame (sequence N-1, 2N-1, ...) is flagged
+//                                V4L2_BUF_FLAG_ERROR
 //   MIMIC_FAKE_V4L2_DISCONNECT_AFTER  the device vanishes after N frames filled in a session
 //   MIMIC_FAKE_V4L2_DISCONNECTS  how many times it vanishes (default 1)
 //   MIMIC_FAKE_V4L2_GONE_MS      how long it stays away (default 1000): open fails with ENOENT,
@@ -234,7 +235,7 @@ void produce(Device* dp) {
     b.meta.flags = V4L2_BUF_FLAG_MAPPED | V4L2_BUF_FLAG_DONE | V4L2_BUF_FLAG_TIMESTAMP_MONOTONIC |
                    V4L2_BUF_FLAG_TSTAMP_SRC_SOE;
     ++d.filled;
-    if (gConfig.errorEvery > 0 && d.filled % gConfig.errorEvery == 0) {
+    if (gConfig.errorEvery > 0 && (d.sequence + 1) % gConfig.errorEvery == 0) {
       b.meta.flags |= V4L2_BUF_FLAG_ERROR;
       ++gStats.errorBuffers;
     }
