@@ -501,14 +501,16 @@ TEST_F(FakeCameraLive, LiveSurvivesTheCameraVanishing) {
   setVar("DISCONNECT_AFTER", "15");
   setVar("GONE_MS", "800");
   const std::string dir = testing::processTmp();
-  const testing::RunResult r =
-      testing::runMimic(std::string("live --device ") + kDevice +
-                            " --headless --max-frames 40 --trace " + dir + "/vanish.jsonl",
-                        "vanish");
+  const testing::RunResult r = testing::runMimic(
+      std::string("live --device ") + kDevice +
+          " --format yuyv --headless --max-frames 40 --trace " + dir + "/vanish.jsonl",
+      "vanish");
   ASSERT_EQ(r.exitCode, 0) << r.err;
   const std::string log = r.out + r.err;  // spdlog writes to stdout
   EXPECT_NE(log.find("/dev/video-mimic-fake: camera lost"), std::string::npos) << log;
-  EXPECT_NE(log.find("/dev/video-mimic-fake: camera back"), std::string::npos) << log;
+  EXPECT_NE(log.find("/dev/video-mimic-fake: camera back: /dev/video-mimic-fake 640x360 YUYV"),
+            std::string::npos)
+      << log;
   const Trace t = readTrace(dir + "/vanish.jsonl");
   EXPECT_EQ(t.lines, 40);
   EXPECT_GE(t.ok, 30);
