@@ -401,6 +401,7 @@ TEST_P(FakeCameraReconnect, VanishingCameraIsReportedAndStreamsAgainWithin2sOfIt
                 (s.backAtUs - s.goneAtUs) / 1000.0,
                 (after.front().arrivalUs - s.backAtUs) / 1000.0);
     EXPECT_GT(after.front().seq, before.back().seq) << "sequence keeps increasing";
+    EXPECT_GT(after.front().timestampUs, before.back().timestampUs + 1'500'000);
     expectRecordingFrames(after, 3.0, after.front().seq);
     EXPECT_EQ((*source)->describe(), "/dev/video-mimic-fake 640x360 MJPEG 30 fps");
   }
@@ -421,6 +422,31 @@ INSTANTIATE_TEST_SUITE_P(
                                                           "poll reported an error on the device"},
                       std::pair<std::string, std::string>{"dqbuf", "VIDIOC_DQBUF: No such device"}),
     [](const auto& info) { return info.param.first; });
+
+TEST_F(FakeCamera, ReconnectsEachTimeTheCameraVanishes) {
+  setVar("DISCONNECT_AFTER", "10");
+  setVar("DISCONNECTS", "2");
+  setVar("GONE_MS", "300");
+  {
+    core::CameraConfig config = camera();
+    config.reconnectIntervalMs = 200;
+    auto source = V4l2Source::open(config);
+    ASSERT_TRUE(source) << source.error().message;
+    std::vector<Frame> all;
+    for (int session = 0; session < 3; ++session) {
+      const auto frames = read(**source, 10);
+      ASSERT_EQ(frames.size(), 10u);
+      expectRecordingFrames(frames, 3.0, frames.front().seq);
+      if (!all.empty()) EXPECT_GT(frames.front().seq, all.back().seq);
+      all.insert(all.end(), frames.begin(), frames.end());
+    }
+    const MimicFakeV4l2Stats s = stats();
+    EXPECT_EQ(s.disconnects, 2);
+    EXPECT_EQ(s.opens, 3);
+    EXPECT_EQ(s.openDevices, 1);
+  }
+  expectReleased();
+}
 
 TEST_F(FakeCamera, CameraPluggedInLaterIsWaitedFor) {
   setVar("ABSENT_MS", "1200");
