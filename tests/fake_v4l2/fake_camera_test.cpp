@@ -346,6 +346,23 @@ TEST_F(FakeCamera, IrregularAndSlowFramesKeepTheStream) {
   expectReleased();
 }
 
+TEST_F(FakeCamera, AStallLongerThanTheWarningIsReportedAndTheStreamGoesOn) {
+  setVar("SLOW_EVERY", "3");
+  setVar("SLOW_MS", "5300");  // the 3rd frame comes 5.3 s late
+  {
+    auto source = V4l2Source::open(roomyCamera());
+    ASSERT_TRUE(source) << source.error().message;
+    const auto frames = read(**source, 4);
+    ASSERT_EQ(frames.size(), 4u);
+    expectRecordingFrames(frames, 3.0);
+    EXPECT_GE(frames[3].timestampUs - frames[2].timestampUs, 5'000'000);
+  }
+  EXPECT_NE(log_.str().find("/dev/video-mimic-fake: no frame for 5000 ms"), std::string::npos)
+      << log_.str();
+  EXPECT_EQ(log_.str().find("camera lost"), std::string::npos) << "a stall is not a loss";
+  expectReleased();
+}
+
 TEST_F(FakeCamera, CorruptBuffersAreSkippedAndReported) {
   setVar("ERROR_EVERY", "4");  // sequence 3, 7, 11, ... flagged
   {
