@@ -5,9 +5,10 @@
 // mmap64, munmap and close on the fds it returned (V4l2Source calls nothing else on the device:
 // no stat, checked with strace); everything else goes to libc (dlsym(RTLD_NEXT)). The fd
 // handed out is the read end of a pipe: a producer thread writes one byte per filled buffer
-// (and one per simulated spurious wake-up), so the caller's real poll()
-// works unchanged and DQBUF on an empty queue is a natural EAGAIN. Buffers live in a memfd that
-// the shim and the caller both map (MAP_SHARED), so munmap of the caller's view needs no care.
+// (and one per simulated spurious wake-up), so the caller's real poll() works unchanged and
+// DQBUF on an empty queue is a natural EAGAIN (the device must be opened O_NONBLOCK, as
+// V4l2Source does; a blocking open fails with EINVAL). Buffers live in a memfd that the shim
+// and the caller both map (MAP_SHARED), so munmap of the caller's view needs no care.
 // Like a UVC driver: the only size offered is the configured one (S_FMT adjusts to it), S_FMT
 // with a pixel format not offered substitutes the first offered one, the frame rate is fixed
 // (S_PARM reports it), a tick with no queued buffer drops the frame (the sequence still
@@ -298,9 +299,12 @@ int fakeOpen(int flags) {
     ++gStats.opensWhileGone;
     return fail(ENOENT);
   }
+  if (!(flags & O_NONBLOCK)) {  // a blocking DQBUF would have to wait without gMutex
+    std::fprintf(stderr, "fake_v4l2: only O_NONBLOCK opens are supported\n");
+    return fail(EINVAL);
+  }
   int fds[2];
-  if (::pipe2(fds, O_CLOEXEC | (flags & O_NONBLOCK)) < 0) return -1;
-  ::fcntl(fds[1], F_SETFL, O_NONBLOCK);
+  if (::pipe2(fds, O_CLOEXEC | O_NONBLOCK) < 0) return -1;
   auto* d = new Device;
   d->fd = fds[0];
   d->signalFd = fds[1];
