@@ -62,27 +62,31 @@ target_link_libraries(mimic_tests_avatar PRIVATE meshoptimizer::meshoptimizer)
 # The loader and retargeter tests read the default avatar that the build writes.
 add_dependencies(mimic_tests_avatar default_avatar)
 # The fake V4L2 camera (tests/fake_v4l2): an LD_PRELOAD shim that plays a recording into the
-# real V4l2Source code, and the tests that run under it. Label "fakecam", not "capture": the
-# ASan run of scripts/test builds only the core/capture/analysis tests, and these also run the
-# mimic binary; the main ctest run (everything but gl) runs them. In an ASan tree they preload
-# the ASan runtime before the shim.
+# real V4l2Source code, and the tests that run under it (label fakecam). In an ASan tree they
+# preload the ASan runtime before the shim: scripts/test's ASan run builds and runs
+# mimic_tests_fakecam (not the live tests: they need the ASan mimic binary).
 add_library(fake_v4l2 SHARED fake_v4l2/fake_v4l2.cpp fake_v4l2/fake_v4l2_media.cpp)
 set_target_properties(fake_v4l2 PROPERTIES CXX_VISIBILITY_PRESET hidden)  # exports: MIMIC_EXPORT
 target_link_libraries(fake_v4l2 PRIVATE opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio
                       Threads::Threads ${CMAKE_DL_LIBS})
-add_executable(mimic_tests_fakecam fake_v4l2/fake_camera_test.cpp)
-target_include_directories(mimic_tests_fakecam PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(mimic_tests_fakecam PRIVATE mimic::capture opencv_videoio GTest::gtest
-                      GTest::gtest_main ${CMAKE_DL_LIBS})
-target_compile_definitions(mimic_tests_fakecam PRIVATE ${MIMIC_TEST_DEFS}
-                           MIMIC_BINARY="$<TARGET_FILE:mimic>"
-                           MIMIC_FAKE_V4L2_LIB="$<TARGET_FILE:fake_v4l2>")
-add_dependencies(mimic_tests_fakecam fake_v4l2 mimic)
 set(fake_v4l2_preload "$<TARGET_FILE:fake_v4l2>")
 if(MIMIC_ASAN)  # an ASan process needs the ASan runtime first in its initial library list
   execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libasan.so
                   OUTPUT_VARIABLE asan_runtime OUTPUT_STRIP_TRAILING_WHITESPACE)
   set(fake_v4l2_preload "${asan_runtime}:${fake_v4l2_preload}")
 endif()
-gtest_discover_tests(mimic_tests_fakecam DISCOVERY_TIMEOUT 60 PROPERTIES LABELS fakecam TIMEOUT 120
-                     ENVIRONMENT "LD_PRELOAD=${fake_v4l2_preload}")
+# mimic_tests_fakecam: V4l2Source itself; mimic_tests_fakecam_live: the mimic binary.
+function(mimic_fakecam_tests target source)
+  add_executable(${target} fake_v4l2/${source})
+  target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(${target} PRIVATE mimic::capture opencv_videoio GTest::gtest
+                        GTest::gtest_main ${CMAKE_DL_LIBS})
+  target_compile_definitions(${target} PRIVATE ${MIMIC_TEST_DEFS} MIMIC_BINARY="$<TARGET_FILE:mimic>"
+                             MIMIC_FAKE_V4L2_LIB="$<TARGET_FILE:fake_v4l2>")
+  add_dependencies(${target} fake_v4l2)
+  gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS fakecam TIMEOUT 120
+                       ENVIRONMENT "LD_PRELOAD=${fake_v4l2_preload}")
+endfunction()
+mimic_fakecam_tests(mimic_tests_fakecam fake_camera_test.cpp)
+mimic_fakecam_tests(mimic_tests_fakecam_live fake_camera_live_test.cpp)
+add_dependencies(mimic_tests_fakecam_live mimic)

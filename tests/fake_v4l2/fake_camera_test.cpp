@@ -1,177 +1,23 @@
-// The real V4l2Source (and `mimic live`) streaming from the fake_v4l2 LD_PRELOAD camera: MJPEG
-// and YUYV frames end to end with the recording's pixels, format errors, EAGAIN spikes,
-// irregular and corrupt frames, a camera that vanishes mid-stream and comes back, one that is
-// plugged in late, interrupt() during a stream. CTest sets LD_PRELOAD (tests/CMakeLists.txt);
-// each test configures the fake device through its MIMIC_FAKE_V4L2_* variables before opening.
-#include <dlfcn.h>
+// The real V4l2Source streaming from the fake_v4l2 LD_PRELOAD camera: MJPEG and YUYV frames
+// end to end with the recording's pixels, format errors, EAGAIN spikes, irregular, slow and
+// corrupt frames, a camera that vanishes mid-stream and comes back, one that is plugged in
+// late, interrupt() during a stream. CTest sets LD_PRELOAD (tests/CMakeLists.txt); each test
+// configures the fake device through its MIMIC_FAKE_V4L2_* variables before opening.
+#include "fake_v4l2/fake_camera.h"
+
 #include <gtest/gtest.h>
 #include <linux/videodev2.h>
-#include <spdlog/sinks/ostream_sink.h>
-#include <spdlog/spdlog.h>
 
 #include <chrono>
 #include <cstdio>
-#include <cstdlib>
-#include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
-#include <opencv2/videoio.hpp>
-#include <sstream>
 #include <thread>
 
-#include "app/run_binary.h"
 #include "capture/v4l2_source.h"
 #include "core/clock.h"
-#include "fake_v4l2/fake_v4l2_api.h"
 
-namespace mimic::capture {
+namespace mimic::capture::fakecam {
 namespace {
-
-const char* kDevice = "/dev/video-mimic-fake";
-const std::string kVideo = std::string(MIMIC_SHARED_DIR) + "/recordings/single_face_smile.mp4";
-const char* kVars[] = {"FORMATS",
-                       "SIZE",
-                       "FPS",
-                       "MAX_FRAMES",
-                       "LOOP",
-                       "NO_DHT",
-                       "STRIDE_PAD",
-                       "EAGAIN_EVERY",
-                       "EAGAIN_BURST",
-                       "JITTER_MS",
-                       "SLOW_EVERY",
-                       "SLOW_MS",
-                       "ERROR_EVERY",
-                       "DISCONNECT_AFTER",
-                       "DISCONNECTS",
-                       "GONE_MS",
-                       "DISCONNECT_MODE",
-                       "ABSENT_MS",
-                       "LOG"};
-
-void setVar(const std::string& name, const std::string& value) {
-  ::setenv(("MIMIC_FAKE_V4L2_" + name).c_str(), value.c_str(), 1);
-}
-
-// The recording as the test decodes it itself: what the camera's frames must look like.
-const std::vector<cv::Mat>& recording() {
-  static const std::vector<cv::Mat> frames = [] {
-    std::vector<cv::Mat> out;
-    cv::VideoCapture capture(kVideo);
-    cv::Mat frame;
-    while (capture.read(frame)) out.push_back(frame.clone());
-    return out;
-  }();
-  return frames;
-}
-
-double meanAbsDiff(const cv::Mat& a, const cv::Mat& b) {
-  const cv::Scalar d = cv::mean(cv::abs(a - b) + cv::abs(b - a));  // saturating: |a - b|
-  return (d[0] + d[1] + d[2]) / 3;
-}
-
-class FakeCamera : public ::testing::Test {
- protected:
-  void SetUp() override {
-    auto loaded =
-        reinterpret_cast<MimicFakeV4l2LoadedFn>(::dlsym(RTLD_DEFAULT, "mimic_fake_v4l2_loaded"));
-    reset_ = reinterpret_cast<MimicFakeV4l2ResetFn>(::dlsym(RTLD_DEFAULT, "mimic_fake_v4l2_reset"));
-    stats_ = reinterpret_cast<MimicFakeV4l2StatsFn>(::dlsym(RTLD_DEFAULT, "mimic_fake_v4l2_stats"));
-    ASSERT_TRUE(loaded && reset_ && stats_)
-        << "the fake camera is not preloaded: run through ctest, or with LD_PRELOAD="
-        << MIMIC_FAKE_V4L2_LIB;
-    for (const char* v : kVars) ::unsetenv((std::string("MIMIC_FAKE_V4L2_") + v).c_str());
-    ::setenv("MIMIC_FAKE_V4L2_DEVICE", kDevice, 1);
-    ::setenv("MIMIC_FAKE_V4L2_VIDEO", kVideo.c_str(), 1);
-    reset_();
-    ASSERT_EQ(recording().size(), 72u) << kVideo;
-    auto sink = std::make_shared<spdlog::sinks::ostream_sink_mt>(log_);
-    previousLogger_ = spdlog::default_logger();
-    spdlog::set_default_logger(std::make_shared<spdlog::logger>("test", sink));
-  }
-  void TearDown() override {
-    if (previousLogger_) spdlog::set_default_logger(previousLogger_);
-  }
-
-  MimicFakeV4l2Stats stats() const {
-    MimicFakeV4l2Stats s{};
-    stats_(&s);
-    return s;
-  }
-  core::CameraConfig camera(const std::string& format = "auto") const {
-    core::CameraConfig config;
-    config.device = kDevice;
-    config.format = format;
-    return config;  // 640x480 30 fps requested; the fake camera offers the recording's 640x360
-  }
-  // Reads `count` frames, failing the test on an error or end of stream.
-  std::vector<Frame> read(V4l2Source& source, int count) {
-    std::vector<Frame> frames;
-    while (int(frames.size()) < count) {
-      auto frame = source.next();
-      if (!frame) {
-        ADD_FAILURE() << frame.error().message;
-        break;
-      }
-      if (!*frame) {
-        ADD_FAILURE() << "end of stream after " << frames.size() << " frames";
-        break;
-      }
-      frames.push_back(std::move(**frame));
-    }
-    return frames;
-  }
-  // Every frame 640x360 and within `tolerance` (mean abs difference, levels) of the recording
-  // frame its sequence number names (the camera's sequence restarts at 0 with each session,
-  // Frame::seq goes on: `sessionStartSeq` is the Frame::seq of the session's first frame);
-  // sequence numbers and timestamps strictly increasing.
-  void expectRecordingFrames(const std::vector<Frame>& frames, double tolerance,
-                             int64_t sessionStartSeq = 0) {
-    for (size_t i = 0; i < frames.size(); ++i) {
-      const Frame& f = frames[i];
-      ASSERT_EQ(f.bgr.cols, 640);
-      ASSERT_EQ(f.bgr.rows, 360);
-      ASSERT_EQ(f.bgr.type(), CV_8UC3);
-      const int64_t index = (f.seq - sessionStartSeq) % 72;
-      const double diff = meanAbsDiff(f.bgr, recording()[index]);
-      EXPECT_LT(diff, tolerance) << "frame " << f.seq;
-      // ...and the content is that frame's, not any frame's: further from a distant one.
-      EXPECT_LT(diff, meanAbsDiff(f.bgr, recording()[(index + 36) % 72])) << "frame " << f.seq;
-      EXPECT_GT(f.timestampUs, 0);
-      EXPECT_LE(f.timestampUs, f.arrivalUs) << "a driver stamp precedes the dequeue";
-      if (i > 0) {
-        EXPECT_GT(f.seq, frames[i - 1].seq);
-        EXPECT_GT(f.timestampUs, frames[i - 1].timestampUs);
-      }
-    }
-  }
-  // Sequence numbers in [first, last] of `frames` that are missing.
-  static std::vector<int64_t> missing(const std::vector<Frame>& frames) {
-    std::vector<int64_t> out;
-    for (size_t i = 1; i < frames.size(); ++i)
-      for (int64_t s = frames[i - 1].seq + 1; s < frames[i].seq; ++s) out.push_back(s);
-    return out;
-  }
-  // 8 buffers: a test process starved for up to ~260 ms still loses nothing to the driver.
-  core::CameraConfig roomyCamera() const {
-    core::CameraConfig config = camera();
-    config.buffers = 8;
-    return config;
-  }
-  // After the source is gone: nothing left open or mapped, no buffer freed while mapped.
-  void expectReleased() {
-    const MimicFakeV4l2Stats s = stats();
-    EXPECT_EQ(s.openDevices, 0);
-    EXPECT_EQ(s.liveMappings, 0);
-    EXPECT_EQ(s.mappingsLeftAtClose, 0);
-    EXPECT_EQ(s.busyReqbufs, 0);
-    EXPECT_EQ(s.opens, s.closes);
-  }
-
-  MimicFakeV4l2ResetFn reset_ = nullptr;
-  MimicFakeV4l2StatsFn stats_ = nullptr;
-  std::ostringstream log_;
-  std::shared_ptr<spdlog::logger> previousLogger_;
-};
 
 TEST_F(FakeCamera, StreamsMjpegFramesOfTheRecording) {
   setVar("FORMATS", "mjpeg");
@@ -505,70 +351,5 @@ TEST_F(FakeCamera, InterruptEndsAWaitForTheNextFrame) {
   expectReleased();
 }
 
-// `mimic live` through the fake camera, as a user runs it.
-class FakeCameraLive : public FakeCamera {
- protected:
-  struct Trace {
-    int lines = 0, ok = 0;
-  };
-  static Trace readTrace(const std::string& path) {
-    Trace t;
-    std::istringstream in(testing::readFile(path));
-    for (std::string line; std::getline(in, line);) {
-      ++t.lines;
-      if (line.find("\"status\":\"ok\"") != std::string::npos) ++t.ok;
-    }
-    return t;
-  }
-};
-
-TEST_F(FakeCameraLive, LiveRunsEndToEnd) {
-  const std::string dir = testing::processTmp();
-  const testing::RunResult r =
-      testing::runMimic(std::string("live --device ") + kDevice + " --headless --out " + dir +
-                            "/live.mp4 " + "--max-frames 40 --trace " + dir + "/live.jsonl",
-                        "live");
-  ASSERT_EQ(r.exitCode, 0) << r.err;
-  EXPECT_NE(r.err.find("live: 40 frames processed"), std::string::npos) << r.err;
-  const Trace t = readTrace(dir + "/live.jsonl");
-  EXPECT_EQ(t.lines, 40);
-  EXPECT_GE(t.ok, 36) << "a face is tracked on most frames";
-  cv::VideoCapture video(dir + "/live.mp4");
-  ASSERT_TRUE(video.isOpened());
-  int written = 0;
-  for (cv::Mat frame; video.read(frame);) ++written;
-  EXPECT_EQ(written, 40);
-}
-
-TEST_F(FakeCameraLive, LiveSurvivesTheCameraVanishing) {
-  setVar("DISCONNECT_AFTER", "15");
-  setVar("GONE_MS", "800");
-  const std::string dir = testing::processTmp();
-  const testing::RunResult r = testing::runMimic(
-      std::string("live --device ") + kDevice +
-          " --format yuyv --headless --max-frames 40 --trace " + dir + "/vanish.jsonl",
-      "vanish");
-  ASSERT_EQ(r.exitCode, 0) << r.err;
-  const std::string log = r.out + r.err;  // spdlog writes to stdout
-  EXPECT_NE(log.find("/dev/video-mimic-fake: camera lost"), std::string::npos) << log;
-  EXPECT_NE(log.find("/dev/video-mimic-fake: camera back: /dev/video-mimic-fake 640x360 YUYV"),
-            std::string::npos)
-      << log;
-  const Trace t = readTrace(dir + "/vanish.jsonl");
-  EXPECT_EQ(t.lines, 40);
-  EXPECT_GE(t.ok, 30);
-}
-
-TEST_F(FakeCameraLive, LiveOnAnUnsupportedCameraSaysWhy) {
-  setVar("FORMATS", "h264");
-  const testing::RunResult r =
-      testing::runMimic(std::string("live --device ") + kDevice + " --headless", "h264");
-  EXPECT_NE(r.exitCode, 0);
-  EXPECT_NE(r.err.find("/dev/video-mimic-fake: offers neither MJPEG nor YUYV (the device "
-                       "offers: H264 \"H.264\")"),
-            std::string::npos)
-      << r.err;
-}
-
 }  // namespace
-}  // namespace mimic::capture
+}  // namespace mimic::capture::fakecam

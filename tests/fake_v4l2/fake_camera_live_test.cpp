@@ -1,0 +1,82 @@
+// `mimic live` through the fake_v4l2 LD_PRELOAD camera, run as a user runs it: end to end
+// (exit 0, one trace line per frame, faces tracked, the video written), through a camera that
+// vanishes mid-run, and on a camera with no usable format.
+#include <gtest/gtest.h>
+
+#include <opencv2/videoio.hpp>
+#include <sstream>
+#include <string>
+
+#include "app/run_binary.h"
+#include "fake_v4l2/fake_camera.h"
+
+namespace mimic::capture::fakecam {
+namespace {
+
+// `mimic live` through the fake camera, as a user runs it.
+class FakeCameraLive : public FakeCamera {
+ protected:
+  struct Trace {
+    int lines = 0, ok = 0;
+  };
+  static Trace readTrace(const std::string& path) {
+    Trace t;
+    std::istringstream in(testing::readFile(path));
+    for (std::string line; std::getline(in, line);) {
+      ++t.lines;
+      if (line.find("\"status\":\"ok\"") != std::string::npos) ++t.ok;
+    }
+    return t;
+  }
+};
+
+TEST_F(FakeCameraLive, LiveRunsEndToEnd) {
+  const std::string dir = testing::processTmp();
+  const testing::RunResult r =
+      testing::runMimic(std::string("live --device ") + kDevice + " --headless --out " + dir +
+                            "/live.mp4 " + "--max-frames 40 --trace " + dir + "/live.jsonl",
+                        "live");
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_NE(r.err.find("live: 40 frames processed"), std::string::npos) << r.err;
+  const Trace t = readTrace(dir + "/live.jsonl");
+  EXPECT_EQ(t.lines, 40);
+  EXPECT_GE(t.ok, 36) << "a face is tracked on most frames";
+  cv::VideoCapture video(dir + "/live.mp4");
+  ASSERT_TRUE(video.isOpened());
+  int written = 0;
+  for (cv::Mat frame; video.read(frame);) ++written;
+  EXPECT_EQ(written, 40);
+}
+
+TEST_F(FakeCameraLive, LiveSurvivesTheCameraVanishing) {
+  setVar("DISCONNECT_AFTER", "15");
+  setVar("GONE_MS", "800");
+  const std::string dir = testing::processTmp();
+  const testing::RunResult r = testing::runMimic(
+      std::string("live --device ") + kDevice +
+          " --format yuyv --headless --max-frames 40 --trace " + dir + "/vanish.jsonl",
+      "vanish");
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const std::string log = r.out + r.err;  // spdlog writes to stdout
+  EXPECT_NE(log.find("/dev/video-mimic-fake: camera lost"), std::string::npos) << log;
+  EXPECT_NE(log.find("/dev/video-mimic-fake: camera back: /dev/video-mimic-fake 640x360 YUYV"),
+            std::string::npos)
+      << log;
+  const Trace t = readTrace(dir + "/vanish.jsonl");
+  EXPECT_EQ(t.lines, 40);
+  EXPECT_GE(t.ok, 30);
+}
+
+TEST_F(FakeCameraLive, LiveOnAnUnsupportedCameraSaysWhy) {
+  setVar("FORMATS", "h264");
+  const testing::RunResult r =
+      testing::runMimic(std::string("live --device ") + kDevice + " --headless", "h264");
+  EXPECT_NE(r.exitCode, 0);
+  EXPECT_NE(r.err.find("/dev/video-mimic-fake: offers neither MJPEG nor YUYV (the device "
+                       "offers: H264 \"H.264\")"),
+            std::string::npos)
+      << r.err;
+}
+
+}  // namespace
+}  // namespace mimic::capture::fakecam
