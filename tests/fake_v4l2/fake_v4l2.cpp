@@ -43,6 +43,7 @@
 //                                read (a camera plugged in later; open fails with ENOENT)
 //   MIMIC_FAKE_V4L2_LOG          1: one stderr line per event (open, streamon, vanish, ...)
 // Tests reach the counters through the C functions at the end (dlsym(RTLD_DEFAULT, ...)).
+// Reading these variables, decoding the recording and encoding frames: fake_v4l2_media.*.
 #undef _FORTIFY_SOURCE  // this file defines open(); fortify would make it an inline wrapper
 #include <dlfcn.h>
 #include <fcntl.h>
