@@ -16,6 +16,7 @@
 #include "analysis/manifold/control_map.h"
 #include "analysis/manifold/expression_labels.h"
 #include "analysis/manifold/expression_manifold.h"
+#include "core/atomic_file.h"
 
 namespace mimic::app {
 namespace {
@@ -431,32 +432,7 @@ std::string corpusProjectionCsv(const analysis::PersonModel& m,
 }
 
 core::Result<void> writeFileAtomically(const std::string& path, const std::string& bytes) {
-  const std::filesystem::path target(path);
-  std::string hidden = ".";
-  hidden += target.filename().string();
-  hidden += ".partial";
-  const std::filesystem::path partial = target.parent_path() / hidden;
-  {
-    std::ofstream out(partial, std::ios::binary | std::ios::trunc);
-    if (!out) return core::fail(path + ": cannot write (" + std::strerror(errno) + ")");
-    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-    out.flush();
-    if (!out) {
-      const std::string reason = std::strerror(errno);
-      out.close();
-      std::error_code ignored;
-      std::filesystem::remove(partial, ignored);
-      return core::fail(path + ": cannot write (" + reason + ")");
-    }
-  }
-  std::error_code ec;
-  std::filesystem::rename(partial, target, ec);
-  if (ec) {
-    std::error_code ignored;
-    std::filesystem::remove(partial, ignored);
-    return core::fail(path + ": cannot move into place (" + ec.message() + ")");
-  }
-  return {};
+  return core::writeFileAtomic(path, bytes);
 }
 
 core::Result<void> writePngAtomically(const std::string& path, const cv::Mat& image) {

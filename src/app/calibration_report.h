@@ -120,7 +120,7 @@ AamModesPicture drawAamModes(const analysis::PersonModel& model, int maxModes = 
 std::string corpusProjectionCsv(const analysis::PersonModel& model,
                                 const std::vector<CorpusProjection>& projections);
 
-// Writes `bytes` to "<dir>/.<name>.partial" and renames it to <path>. Errors:
+// Writes `bytes` atomically through core::writeFileAtomic ("<path>.partial", renamed). Errors:
 //   "<path>: cannot write (<reason>)", "<path>: cannot move into place (<reason>)".
 core::Result<void> writeFileAtomically(const std::string& path, const std::string& bytes);
 // PNG-encodes `image` and writes it atomically. Extra error: "<path>: cannot encode PNG".

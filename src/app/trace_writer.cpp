@@ -1,9 +1,7 @@
 #include "app/trace_writer.h"
 
-#include <cerrno>
 #include <cmath>
-#include <cstring>
-#include <filesystem>
+#include <cstdio>
 
 namespace mimic::app {
 namespace {
@@ -30,22 +28,19 @@ void appendJsonString(std::string_view text, std::string& out) {
 }  // namespace
 
 core::Result<TraceWriter> TraceWriter::open(const std::string& path) {
-  std::FILE* file = std::fopen((path + ".partial").c_str(), "wb");
-  if (!file) return core::fail(path + ": cannot write trace: " + std::strerror(errno));
-  return TraceWriter(path, file);
+  auto file = core::AtomicFile::open(path);
+  if (!file) return std::unexpected(file.error());
+  TraceWriter writer(path);
+  writer.atomic_.emplace(std::move(*file));
+  return writer;
 }
 
-TraceWriter::TraceWriter(TraceWriter&& other) noexcept
-    : path_(std::move(other.path_)), file_(other.file_) {
-  other.file_ = nullptr;
-}
-
-TraceWriter::~TraceWriter() {
-  if (file_) {
-    std::fclose(file_);
-    std::error_code ignored;
-    std::filesystem::remove(path_ + ".partial", ignored);
-  }
+core::Result<TraceWriter> TraceWriter::openAppend(const std::string& path) {
+  auto file = core::AppendFile::open(path, {.truncate = true});
+  if (!file) return std::unexpected(file.error());
+  TraceWriter writer(path);
+  writer.append_.emplace(std::move(*file));
+  return writer;
 }
 
 void TraceWriter::write(const analysis::FaceFit& face, const core::StageTimings& timings,
@@ -112,23 +107,19 @@ void TraceWriter::write(const analysis::FaceFit& face, const core::StageTimings&
     }
   }
   line_ += "}\n";
-  std::fwrite(line_.data(), 1, line_.size(), file_);
+  if (error_ || finished_) return;
+  auto written = atomic_ ? atomic_->write(line_) : append_->append(line_);
+  if (!written) error_ = written.error();
 }
 
 core::Result<void> TraceWriter::finish() {
-  if (!file_) return core::fail(path_ + ": trace already finished");
-  const bool flushed = std::fflush(file_) == 0;
-  std::fclose(file_);
-  file_ = nullptr;
-  const std::string partial = path_ + ".partial";
-  if (!flushed) {
-    std::filesystem::remove(partial);
-    return core::fail(path_ + ": cannot write trace (disk full?)");
+  if (finished_) return core::fail(path_ + ": trace already finished");
+  finished_ = true;
+  if (error_) {
+    if (atomic_) atomic_->abandon();
+    return std::unexpected(*error_);
   }
-  std::error_code ec;
-  std::filesystem::rename(partial, path_, ec);
-  if (ec) return core::fail(path_ + ": cannot move trace into place: " + ec.message());
-  return {};
+  return atomic_ ? atomic_->commit() : append_->close();
 }
 
 }  // namespace mimic::app

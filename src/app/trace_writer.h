@@ -12,15 +12,19 @@
 // was not read (lost).
 //
 // Later features add fields; existing ones keep their meaning (backwards compatible).
-// The file is written to "<path>.partial" and renamed into place by finish(), so a trace is
-// never left half-written under its real name. Not thread-safe: one writer thread.
+// open(): the file is written to "<path>.partial" and renamed into place by finish()
+// (core/atomic_file.h), so a trace is never left half-written under its real name.
+// openAppend() (session traces, which must survive the process being killed): every line goes
+// to <path> itself as it is written; a killed writer leaves every line but perhaps a torn
+// last one (readers use core::readCompleteLines). Not thread-safe: one writer thread.
 #pragma once
 
-#include <cstdio>
+#include <optional>
 #include <string>
 #include <string_view>
 
 #include "analysis/fitting/face_fit.h"
+#include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/stage_timings.h"
 
@@ -29,9 +33,10 @@ namespace mimic::app {
 class TraceWriter {
  public:
   static core::Result<TraceWriter> open(const std::string& path);
-  TraceWriter(TraceWriter&& other) noexcept;
+  static core::Result<TraceWriter> openAppend(const std::string& path);  // starts empty
+  TraceWriter(TraceWriter&& other) noexcept = default;
   TraceWriter& operator=(TraceWriter&&) = delete;
-  ~TraceWriter();  // an unfinished trace is removed
+  ~TraceWriter() = default;  // an unfinished open() trace is removed; an append trace stays
 
   struct Manifold {
     bool valid = false;
@@ -42,13 +47,17 @@ class TraceWriter {
   void write(const analysis::FaceFit& face, const core::StageTimings& timings,
              const Manifold* manifold = nullptr);
 
-  // Flushes and renames the trace into place.
+  // Flushes and renames the trace into place (open()), or syncs and closes it (openAppend());
+  // reports the first failed write.
   core::Result<void> finish();
 
  private:
-  TraceWriter(std::string path, std::FILE* file) : path_(std::move(path)), file_(file) {}
+  TraceWriter(std::string path) : path_(std::move(path)) {}
   std::string path_;
-  std::FILE* file_ = nullptr;
+  std::optional<core::AtomicFile> atomic_;
+  std::optional<core::AppendFile> append_;
+  std::optional<core::Error> error_;  // the first failed write
+  bool finished_ = false;
   std::string line_;  // reused per frame
 };
 

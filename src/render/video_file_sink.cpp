@@ -1,6 +1,7 @@
 #include <filesystem>
 #include <opencv2/videoio.hpp>
 
+#include "core/atomic_file.h"
 #include "render/frame_sink.h"
 
 namespace mimic::render {
@@ -19,8 +20,7 @@ class VideoFileSink final : public FrameSink {
   ~VideoFileSink() override {
     if (!finished_) {
       writer_.release();
-      std::error_code ignored;
-      fs::remove(partialPath_, ignored);
+      core::discardPartialFile(partialPath_.string());
     }
   }
 
@@ -37,10 +37,8 @@ class VideoFileSink final : public FrameSink {
     std::error_code ec;
     const auto bytes = fs::file_size(partialPath_, ec);
     if (ec || bytes == 0) return core::fail(finalPath_.string() + ": encoder wrote nothing");
-    fs::rename(partialPath_, finalPath_, ec);
-    if (ec) return core::fail(finalPath_.string() + ": cannot move video into place: " + ec.message());
-    finished_ = true;
-    return {};
+    finished_ = true;  // the helper removes the partial if it cannot commit it
+    return core::commitPartialFile(partialPath_.string(), finalPath_.string());
   }
 
  private:

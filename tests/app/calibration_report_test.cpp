@@ -307,7 +307,7 @@ TEST_F(CalibrationReportTest, FailuresNameTheFile) {
   ASSERT_FALSE(written.has_value());
   EXPECT_EQ(written.error().message,
             dir + "/corpus_disk.png: cannot move into place (Is a directory)");
-  EXPECT_FALSE(std::filesystem::exists(dir + "/.corpus_disk.png.partial"));
+  EXPECT_FALSE(std::filesystem::exists(dir + "/corpus_disk.png.partial"));
   EXPECT_TRUE(std::filesystem::exists(dir + "/calibration.json")) << "earlier files are written";
 
   auto missing = writeFileAtomically("/nonexistent-dir/x.csv", "a\n");

@@ -94,7 +94,29 @@ TEST(TraceWriter, UnwritableFolderIsNamed) {
   auto writer = TraceWriter::open("/nonexistent/dir/t.jsonl");
   ASSERT_FALSE(writer.has_value());
   EXPECT_EQ(writer.error().message,
-            "/nonexistent/dir/t.jsonl: cannot write trace: No such file or directory");
+            "/nonexistent/dir/t.jsonl: cannot write (No such file or directory)");
+  auto append = TraceWriter::openAppend("/nonexistent/dir/t.jsonl");
+  ASSERT_FALSE(append.has_value());
+  EXPECT_EQ(append.error().message,
+            "/nonexistent/dir/t.jsonl: cannot write (No such file or directory)");
+}
+
+TEST(TraceWriter, AppendTraceHasEveryLineOnDiskAsItIsWritten) {
+  // Session traces: a process killed after write() returns has lost nothing.
+  const std::string path = std::string(MIMIC_TEST_TMP) + "/append.jsonl";
+  std::ofstream(path) << "stale content of an earlier run\n";
+  auto writer = TraceWriter::openAppend(path);
+  ASSERT_TRUE(writer.has_value()) << writer.error().message;
+  writer->write(sampleFace(0, true), core::StageTimings{});
+  writer->write(sampleFace(1, false), core::StageTimings{});
+  auto lines = core::readCompleteLines(path);
+  ASSERT_TRUE(lines.has_value());
+  ASSERT_EQ(lines->lines.size(), 2u) << "the old content is gone, both lines are there";
+  EXPECT_EQ(lines->tornBytes, 0);
+  EXPECT_EQ(nlohmann::json::parse(lines->lines[1])["seq"], 1);
+  ASSERT_TRUE(writer->finish().has_value());
+  EXPECT_FALSE(fs::exists(path + ".partial"));
+  EXPECT_EQ(core::readCompleteLines(path)->lines.size(), 2u);
 }
 
 }  // namespace

@@ -8,6 +8,8 @@
 #include <iterator>
 #include <type_traits>
 
+#include "core/atomic_file.h"
+
 namespace mimic::analysis {
 namespace {
 
@@ -304,26 +306,11 @@ core::Result<void> savePersonModel(const PersonModel& model, const std::string& 
   header.pod<uint64_t>(body.size());
   header.pod<uint32_t>(fnv1a32(body.data(), body.size()));
 
-  const std::string partial = path + ".partial";
-  {
-    std::ofstream out(partial, std::ios::binary | std::ios::trunc);
-    if (!out) return core::fail(partial + ": cannot open for writing: " + std::strerror(errno));
-    out.write(header.buffer().data(), static_cast<std::streamsize>(header.buffer().size()));
-    out.write(body.data(), static_cast<std::streamsize>(body.size()));
-    out.flush();
-    if (!out) {
-      std::error_code ignored;
-      std::filesystem::remove(partial, ignored);
-      return core::fail(partial + ": write failed: " + std::strerror(errno));
-    }
-  }
-  std::error_code ec;
-  std::filesystem::rename(partial, path, ec);
-  if (ec) {
-    std::filesystem::remove(partial, ec);
-    return core::fail(path + ": cannot rename from " + partial + ": " + ec.message());
-  }
-  return {};
+  auto file = core::AtomicFile::open(path);
+  if (!file) return std::unexpected(file.error());
+  if (auto w = file->write({header.buffer().data(), header.buffer().size()}); !w) return w;
+  if (auto w = file->write({body.data(), body.size()}); !w) return w;
+  return file->commit();
 }
 
 core::Result<PersonModel> loadPersonModel(const std::string& path) {

@@ -4,6 +4,9 @@
 #include <filesystem>
 #include <fstream>
 #include <numbers>
+#include <sstream>
+
+#include "core/atomic_file.h"
 
 namespace mimic::avatar {
 
@@ -229,10 +232,8 @@ core::Result<DynamicsParams> loadDynamics(const std::string& path) {
 }
 
 core::Result<void> saveDynamics(const DynamicsParams& params, const std::string& path) {
-  const std::string partial = path + ".partial";
+  std::ostringstream out;
   {
-    std::ofstream out(partial);
-    if (!out) return core::fail(path + ": cannot write dynamics file");
     // One line per top-level key and per axis / cluster: diffable and readable, not one number
     // per line as an indented dump would give.
     const json j = toJson(params);
@@ -251,12 +252,8 @@ core::Result<void> saveDynamics(const DynamicsParams& params, const std::string&
       out << (i + 1 < j.size() ? ",\n" : "\n");
     }
     out << "}\n";
-    if (!out) return core::fail(path + ": cannot write dynamics file (disk full?)");
   }
-  std::error_code ec;
-  std::filesystem::rename(partial, path, ec);
-  if (ec) return core::fail(path + ": cannot move dynamics file into place: " + ec.message());
-  return {};
+  return core::writeFileAtomic(path, out.view());
 }
 
 json summarizeDynamics(const DynamicsParams& p) {
