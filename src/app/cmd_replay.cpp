@@ -1,4 +1,4 @@
-// replay, live, read and the mode that does not exist yet (record).
+// replay, live and read; what they share with record (cmd_record.cpp) is in run_modes.h.
 #include <cstdio>
 #include <filesystem>
 #include <spdlog/spdlog.h>
@@ -8,25 +8,14 @@
 #include "analysis/person_model/person_model.h"
 #include "app/command.h"
 #include "app/pipeline.h"
+#include "app/run_modes.h"
+#include "capture/session_source.h"
 #include "capture/v4l2_source.h"
 #include "capture/video_file_source.h"
 
 namespace mimic::app {
-namespace {
 
-struct RunOptions {
-  bool headless = false;
-  std::string out;
-  std::string trace;
-  std::string pace;  // "", "realtime", "fast"
-  int64_t maxFrames = -1;
-  std::string person, avatar, dynamics;
-  std::vector<int> viewSize{1280, 720};
-  uint64_t seed = 1;
-  std::string tracker;  // "", "aam", "dlib"
-};
-
-void addRunOptions(CLI::App* cmd, RunOptions& o, bool personRequired = false) {
+void addRunOptions(CLI::App* cmd, RunOptions& o, bool personRequired) {
   cmd->add_flag("--headless", o.headless, "No window: write outputs only");
   cmd->add_option("--out", o.out, "Write the composed view to this video file (.mp4, .avi, .mkv)");
   cmd->add_option("--trace", o.trace,
@@ -53,6 +42,8 @@ void addRunOptions(CLI::App* cmd, RunOptions& o, bool personRequired = false) {
       ->check(CLI::IsMember({"aam", "dlib"}));
 }
 
+namespace {
+
 void printSummary(const char* mode, const PipelineSummary& s, const RunOptions& o) {
   std::fprintf(stderr, "%s: %lld frames processed, %lld tracked, %lld dropped in %.1f s (%.1f fps)%s\n",
                mode, static_cast<long long>(s.framesProcessed),
@@ -66,9 +57,11 @@ void printSummary(const char* mode, const PipelineSummary& s, const RunOptions& 
   if (!o.trace.empty()) std::fprintf(stderr, "%s: wrote trace %s\n", mode, o.trace.c_str());
 }
 
-// Shared tail of replay, live and read: tracker, person model, pipeline, summary, exit code.
+}  // namespace
+
+// Shared tail of replay, live, read and record: tracker, person model, pipeline, summary, exit code.
 void run(const char* mode, capture::FrameSource& source, const core::Config& config,
-         const RunOptions& o, bool live, CommandContext& context, bool readLayout = false) {
+         const RunOptions& o, bool live, CommandContext& context, bool readLayout) {
   std::optional<analysis::ExpressionReader> reader;
   std::shared_ptr<const analysis::PersonModel> person;
   if (!o.person.empty()) {
@@ -110,6 +103,8 @@ void run(const char* mode, capture::FrameSource& source, const core::Config& con
   options.outPath = o.out;
   options.tracePath = o.trace;
   options.maxFrames = o.maxFrames;
+  options.onCaptured = o.onCaptured;
+  options.traceAppend = o.traceAppend;
   options.title = std::string("mimic ") + mode + " - " + source.describe();
   installInterruptHandlers();
   auto summary = runPipeline(source, **tracker, config, options);
@@ -117,6 +112,8 @@ void run(const char* mode, capture::FrameSource& source, const core::Config& con
   printSummary(mode, *summary, o);
   if (summary->sourceError) context.fail(summary->sourceError->message);
 }
+
+namespace {
 
 // replay and read of a file: pacing, display check, source, run.
 void replayFile(const char* mode, const std::string& video, const RunOptions& o,
@@ -127,18 +124,25 @@ void replayFile(const char* mode, const std::string& video, const RunOptions& o,
     return context.fail("no display to open a window on: use --headless --out file.mp4");
   std::string pace = o.pace.empty() ? config->pipeline.pacing : o.pace;
   if (pace == "auto") pace = o.headless ? "fast" : "realtime";
-  auto source = capture::VideoFileSource::open(
-      video, pace == "fast" ? capture::Pacing::kFast : capture::Pacing::kRealtime);
-  if (!source) return context.fail(source.error().message);
+  const capture::Pacing pacing = pace == "fast" ? capture::Pacing::kFast : capture::Pacing::kRealtime;
+  if (capture::SessionSource::isSession(video)) {  // a folder written by `mimic record`
+    auto session = capture::SessionSource::open(video, pacing);
+    if (!session) return context.fail(session.error().message);
+    if (!(*session)->recoveryNote().empty()) spdlog::warn("{}", (*session)->recoveryNote());
+    return run(mode, **session, *config, o, /*live=*/false, context, readLayout);
+  }
+  auto source = capture::VideoFileSource::open(video, pacing);
+  if (!source) {
+    std::error_code ec;
+    if (std::filesystem::is_directory(video, ec))  // neither images nor a session
+      return context.fail(source.error().message + "; not a recorded session either (no " +
+                          capture::kSessionJson + ")");
+    return context.fail(source.error().message);
+  }
   run(mode, **source, *config, o, /*live=*/false, context, readLayout);
 }
 
-// live and read --live: camera options over the config, source, run.
-struct CameraArgs {
-  std::string device, format;
-  std::vector<int> size;
-  int fps = 0;
-};
+}  // namespace
 
 void addCameraOptions(CLI::App* cmd, CameraArgs& a) {
   cmd->add_option("--device", a.device, "Camera device (default: config camera.device)");
@@ -148,10 +152,9 @@ void addCameraOptions(CLI::App* cmd, CameraArgs& a) {
   cmd->add_option("--fps", a.fps, "Requested frame rate")->check(CLI::Range(1, 240));
 }
 
-void runCamera(const char* mode, const CameraArgs& a, const RunOptions& o,
-               CommandContext& context, bool readLayout) {
+std::optional<core::Config> configWithCamera(const CameraArgs& a, CommandContext& context) {
   const core::Config* loaded = context.config();
-  if (!loaded) return;
+  if (!loaded) return std::nullopt;
   core::Config config = *loaded;
   if (!a.device.empty()) config.camera.device = a.device;
   if (!a.format.empty()) config.camera.format = a.format;
@@ -160,18 +163,18 @@ void runCamera(const char* mode, const CameraArgs& a, const RunOptions& o,
     config.camera.height = a.size[1];
   }
   if (a.fps > 0) config.camera.fps = a.fps;
-  auto source = capture::V4l2Source::open(config.camera);
-  if (!source) return context.fail(source.error().message);
-  run(mode, **source, config, o, /*live=*/true, context, readLayout);
+  return config;
 }
 
-void notImplemented(CLI::App& app, CommandContext& context, const char* name,
-                    const char* description, const char* issue) {
-  CLI::App* cmd = app.add_subcommand(name, std::string(description) + " (not implemented yet)");
-  cmd->allow_extras();
-  cmd->callback([&context, name, issue] {
-    context.fail(std::string(name) + ": not implemented yet (" + issue + ")", 2);
-  });
+namespace {
+
+void runCamera(const char* mode, const CameraArgs& a, const RunOptions& o,
+               CommandContext& context, bool readLayout) {
+  const std::optional<core::Config> config = configWithCamera(a, context);
+  if (!config) return;
+  auto source = capture::V4l2Source::open(config->camera);
+  if (!source) return context.fail(source.error().message);
+  run(mode, **source, *config, o, /*live=*/true, context, readLayout);
 }
 
 }  // namespace
@@ -183,7 +186,8 @@ void registerReplayCommands(CLI::App& app, CommandContext& context) {
     CLI::App* cmd = app.add_subcommand(
         "replay", "Play a recorded video or image sequence through the tracking pipeline");
     cmd->add_option("video", *video,
-                    "Video file, image-sequence pattern (frames/%04d.png) or folder of images")
+                    "Video file, image-sequence pattern (frames/%04d.png), folder of images, or "
+                    "a session folder from `mimic record` (holds session.json)")
         ->required();
     addRunOptions(cmd, *o);
     cmd->add_option("--pace", o->pace,
@@ -220,7 +224,7 @@ void registerReplayCommands(CLI::App& app, CommandContext& context) {
       else replayFile("read", *video, *o, context, true);
     });
   }
-  notImplemented(app, context, "record", "Record a live session to recordings/", "a later issue");
+  registerRecordCommand(app, context);
 }
 
 }  // namespace mimic::app

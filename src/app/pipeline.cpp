@@ -75,7 +75,8 @@ core::Result<PipelineSummary> runPipeline(capture::FrameSource& source,
   PipelineSummary summary;
   std::optional<TraceWriter> trace;
   if (!options.tracePath.empty()) {
-    auto opened = TraceWriter::open(options.tracePath);
+    auto opened = options.traceAppend ? TraceWriter::openAppend(options.tracePath)
+                                      : TraceWriter::open(options.tracePath);
     if (!opened) return std::unexpected(opened.error());
     trace.emplace(std::move(*opened));
   }
@@ -83,6 +84,7 @@ core::Result<PipelineSummary> runPipeline(capture::FrameSource& source,
   auto captured = makeChannel<CapturedFrame>(options.live, config.pipeline.queueCapacity);
   auto analysed = makeChannel<AnalysedFrame>(options.live, config.pipeline.queueCapacity);
   std::optional<core::Error> sourceError;
+  std::optional<core::Error> recordError;  // options.onCaptured failed
   std::atomic<int64_t> framesCaptured{0};
   const int64_t startUs = core::monotonicNowUs();
 
@@ -99,6 +101,12 @@ core::Result<PipelineSummary> runPipeline(capture::FrameSource& source,
       CapturedFrame item;
       item.timings.set("capture", core::monotonicNowUs() - t0);
       item.frame = std::make_shared<const capture::Frame>(std::move(**next));
+      if (options.onCaptured) {
+        if (auto recorded = options.onCaptured(*item.frame); !recorded) {
+          recordError = recorded.error();
+          break;
+        }
+      }
       ++framesCaptured;
       if (!captured->push(std::move(item))) break;
     }
@@ -214,6 +222,7 @@ core::Result<PipelineSummary> runPipeline(capture::FrameSource& source,
   if (trace) {
     if (auto done = trace->finish(); !done) return std::unexpected(done.error());
   }
+  if (recordError) return std::unexpected(*recordError);
   return summary;
 }
 

@@ -9,6 +9,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -34,6 +35,11 @@ struct PipelineOptions {
   std::string avatarPath;     // empty = generated default head
   std::string dynamicsPath;   // empty = config/dynamics_default.json
   uint64_t seed = 1;
+  // Recording (mimic record): called on the capture thread with every captured frame before it
+  // enters the analysis mailbox, so it sees the frames live mode drops; an error stops the run
+  // and is returned after the outputs are completed.
+  std::function<core::Result<void>(const capture::Frame&)> onCaptured;
+  bool traceAppend = false;   // trace lines on disk as written (a session's trace.jsonl)
 };
 
 struct PipelineSummary {

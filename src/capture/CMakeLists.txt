@@ -2,4 +2,4 @@ file(GLOB MIMIC_CAPTURE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.
 add_library(mimic_capture STATIC ${MIMIC_CAPTURE_SOURCES})
 add_library(mimic::capture ALIAS mimic_capture)
 target_link_libraries(mimic_capture PUBLIC mimic::core opencv_core opencv_imgproc opencv_imgcodecs
-                      opencv_videoio PRIVATE PkgConfig::V4L2)
+                      opencv_videoio PRIVATE PkgConfig::V4L2 nlohmann_json::nlohmann_json)

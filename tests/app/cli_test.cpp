@@ -42,16 +42,8 @@ TEST(Cli, ReadNeedsAPersonModelAndOneSource) {
       << badModel.err;
 }
 
-TEST(Cli, StubModesSayNotImplementedAndFail) {
-  for (const char* mode : {"record"}) {
-    RunResult r = runMimic(std::string(mode) + " something", std::string("stub_") + mode);
-    EXPECT_EQ(r.exitCode, 2) << mode;
-    EXPECT_NE(r.err.find("not implemented yet"), std::string::npos) << r.err;
-  }
-}
-
 TEST(Cli, EveryModeHasHelp) {
-  for (const char* mode : {"replay", "live", "config", "calibrate", "read"}) {
+  for (const char* mode : {"replay", "live", "config", "calibrate", "read", "record"}) {
     RunResult r = runMimic(std::string(mode) + " --help", std::string("help_") + mode);
     EXPECT_EQ(r.exitCode, 0) << mode << ": " << r.err;
     EXPECT_NE(r.out.find("Usage"), std::string::npos) << mode;

@@ -1,0 +1,181 @@
+#include "capture/session_source.h"
+
+#include <cerrno>
+#include <chrono>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <opencv2/imgcodecs.hpp>
+#include <sstream>
+
+#include "core/atomic_file.h"
+#include "core/clock.h"
+
+namespace mimic::capture {
+namespace {
+
+namespace fs = std::filesystem;
+
+// "seq,capture_us,arrival_us,offset,bytes" with nothing else on the line.
+bool parseEntry(const std::string& line, SessionFrameEntry& e) {
+  long long v[5];
+  int used = 0;
+  if (std::sscanf(line.c_str(), "%lld,%lld,%lld,%lld,%lld%n", &v[0], &v[1], &v[2], &v[3], &v[4],
+                  &used) != 5 ||
+      static_cast<size_t>(used) != line.size() || v[3] < 0 || v[4] <= 0)
+    return false;
+  e = {v[0], v[1], v[2], v[3], v[4]};
+  return true;
+}
+
+}  // namespace
+
+bool SessionSource::isSession(const std::string& path) {
+  std::error_code ec;
+  return fs::is_directory(path, ec) && fs::exists(fs::path(path) / kSessionJson, ec);
+}
+
+core::Result<std::unique_ptr<SessionSource>> SessionSource::open(const std::string& dirIn,
+                                                                 Pacing pacing) {
+  std::string dir = dirIn;
+  while (dir.size() > 1 && dir.back() == '/') dir.pop_back();
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) return core::fail(dir + ": no such folder");
+  const std::string jsonPath = dir + "/" + kSessionJson;
+  if (!fs::exists(jsonPath, ec)) return core::fail(dir + ": not a session (no session.json)");
+  std::unique_ptr<SessionSource> s(new SessionSource(dir, pacing));
+  {
+    std::ifstream in(jsonPath, std::ios::binary);
+    if (!in) return core::fail(jsonPath + ": cannot read (" + std::strerror(errno) + ")");
+    std::stringstream text;
+    text << in.rdbuf();
+    auto info = parseSessionJson(text.str(), jsonPath);
+    if (!info) return std::unexpected(info.error());
+    s->info_ = std::move(*info);
+  }
+
+  const std::string tsPath = dir + "/" + kSessionTimestamps;
+  const std::string framesPath = dir + "/" + kSessionFrames;
+  auto lines = core::readCompleteLines(tsPath);
+  if (!lines) return std::unexpected(lines.error());
+  if (lines->lines.empty() || lines->lines[0] != kSessionTimestampsHeader) {
+    if (!lines->lines.empty() || s->info_.complete)
+      return core::fail(tsPath + ": line 1: expected the header \"" +
+                        std::string(kSessionTimestampsHeader) + "\"");
+  }
+  int64_t end = 0;
+  for (size_t i = 1; i < lines->lines.size(); ++i) {
+    const std::string where = tsPath + ": line " + std::to_string(i + 1) + ": ";
+    SessionFrameEntry e;
+    if (!parseEntry(lines->lines[i], e))
+      return core::fail(where + "expected seq,capture_us,arrival_us,offset,bytes (integers)");
+    if (e.offset != end)
+      return core::fail(where + "frame at byte " + std::to_string(e.offset) +
+                        " does not follow the previous one (ends at " + std::to_string(end) + ")");
+    if (!s->entries_.empty() && e.seq <= s->entries_.back().seq)
+      return core::fail(where + "seq " + std::to_string(e.seq) + " does not increase (previous " +
+                        std::to_string(s->entries_.back().seq) + ")");
+    end = e.offset + e.bytes;
+    s->entries_.push_back(e);
+  }
+  const auto framesSize = fs::file_size(framesPath, ec);
+  if (ec) return core::fail(framesPath + ": cannot read (" + ec.message() + ")");
+  const auto have = static_cast<int64_t>(framesSize);
+  const auto listed = static_cast<int64_t>(s->entries_.size());
+  if (have < end)
+    return core::fail(framesPath + ": holds " + std::to_string(have) + " bytes, but " +
+                      kSessionTimestamps + " lists " + std::to_string(listed) +
+                      " frames ending at byte " + std::to_string(end) +
+                      " (frames and timestamps disagree)");
+  if (s->info_.complete) {
+    if (listed != s->info_.frameCount)
+      return core::fail(tsPath + ": lists " + std::to_string(listed) + " frames, " +
+                        kSessionJson + " says " + std::to_string(s->info_.frameCount));
+    if (lines->tornBytes > 0)
+      return core::fail(tsPath + ": " + std::to_string(lines->tornBytes) +
+                        " bytes after the last complete line");
+    if (have > end)
+      return core::fail(framesPath + ": " + std::to_string(have - end) +
+                        " bytes after the last frame listed in " + kSessionTimestamps + " (" +
+                        std::to_string(listed) + " frames)");
+  } else {
+    std::string note = dir + ": the recording was not finished (killed?): recovered " +
+                       std::to_string(listed) + " frames";
+    std::string ignored;
+    if (lines->tornBytes > 0) ignored += "a torn " + std::string(kSessionTimestamps) + " line";
+    if (have > end) {
+      if (!ignored.empty()) ignored += " and ";
+      ignored += std::to_string(have - end) + " bytes of " + kSessionFrames +
+                 " after the last listed frame";
+    }
+    s->recoveryNote_ = ignored.empty() ? note : note + "; ignored " + ignored;
+  }
+  if (s->entries_.empty()) return core::fail(dir + ": session holds no frames");
+  s->frames_ = std::fopen(framesPath.c_str(), "rb");
+  if (!s->frames_) return core::fail(framesPath + ": cannot read (" + std::strerror(errno) + ")");
+  return s;
+}
+
+SessionSource::~SessionSource() {
+  if (frames_) std::fclose(frames_);
+}
+
+bool SessionSource::waitUntil(int64_t deadlineUs) {
+  // libstdc++'s steady_clock is CLOCK_MONOTONIC, the clock of core::monotonicNowUs().
+  const std::chrono::steady_clock::time_point deadline{std::chrono::microseconds(deadlineUs)};
+  std::unique_lock lock(mutex_);
+  return !wake_.wait_until(lock, deadline, [&] { return interrupted_.load(); });
+}
+
+core::Result<std::optional<Frame>> SessionSource::next() {
+  if (interrupted_.load() || finished_) return std::nullopt;
+  if (next_ >= entries_.size()) {
+    finished_ = true;
+    return std::nullopt;
+  }
+  const SessionFrameEntry& e = entries_[next_];
+  const std::string framesPath = dir_ + "/" + kSessionFrames;
+  jpeg_.resize(static_cast<size_t>(e.bytes));
+  Frame frame;
+  const bool read = std::fseek(frames_, static_cast<long>(e.offset), SEEK_SET) == 0 &&
+                    std::fread(jpeg_.data(), 1, jpeg_.size(), frames_) == jpeg_.size();
+  // A JPEG starts with SOI (FF D8); imdecode would also "decode" some truncated images.
+  const bool looksJpeg = read && jpeg_.size() >= 4 && jpeg_[0] == 0xFF && jpeg_[1] == 0xD8 &&
+                         jpeg_[jpeg_.size() - 2] == 0xFF && jpeg_[jpeg_.size() - 1] == 0xD9;
+  if (looksJpeg) frame.bgr = cv::imdecode(jpeg_, cv::IMREAD_COLOR);
+  if (frame.bgr.empty() || frame.bgr.type() != CV_8UC3) {
+    finished_ = true;
+    return core::fail(framesPath + ": frame " + std::to_string(next_) + " (seq " +
+                      std::to_string(e.seq) + ", bytes " + std::to_string(e.offset) + ".." +
+                      std::to_string(e.offset + e.bytes) + ") is not a decodable JPEG");
+  }
+  frame.seq = e.seq;
+  frame.timestampUs = e.captureUs;
+  if (pacing_ == Pacing::kRealtime) {
+    if (next_ == 0) {
+      wallStartUs_ = core::monotonicNowUs();
+      mediaStartUs_ = e.captureUs;
+    } else if (!waitUntil(wallStartUs_ + (e.captureUs - mediaStartUs_))) {
+      return std::nullopt;
+    }
+  }
+  if (interrupted_.load()) return std::nullopt;
+  ++next_;
+  frame.arrivalUs = core::monotonicNowUs();
+  return frame;
+}
+
+void SessionSource::interrupt() {
+  {
+    std::lock_guard lock(mutex_);
+    interrupted_.store(true);
+  }
+  wake_.notify_all();
+}
+
+std::string SessionSource::describe() const {
+  return dir_ + " (session of " + (info_.source.empty() ? "unknown source" : info_.source) +
+         ", " + std::to_string(entries_.size()) + " frames)";
+}
+
+}  // namespace mimic::capture
