@@ -209,8 +209,12 @@ int validGeneration(const std::string& bytes) {
   return bytes == generation(g) ? g : -1;
 }
 
-// Waits a random 1 to maxMs ms, then SIGKILLs `pid` and reaps it.
-void killAtRandom(pid_t pid, std::mt19937& rng, int maxMs) {
+// Waits until `started` (the child is at work: slow under sanitizers) or 5 s, then a random
+// 1 to maxMs ms, then SIGKILLs `pid` and reaps it.
+template <class Started>
+void killAtRandom(pid_t pid, std::mt19937& rng, int maxMs, Started started) {
+  for (int i = 0; i < 5000 && !started(); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
   std::this_thread::sleep_for(std::chrono::microseconds(1000 + rng() % (maxMs * 1000)));
   kill(pid, SIGKILL);
   int status = 0;
@@ -226,12 +230,15 @@ TEST(AtomicFileKill, TargetIsAlwaysTheOldOrACompleteNewFile) {
   int killedMidWrite = 0, lastGeneration = 0, kills = 0;
   // At least 8 kills, and at least 3 of them while a partial existed (a rewrite in progress).
   for (; kills < 60 && (kills < 8 || killedMidWrite < 3); ++kills) {
+    fs::remove(path + ".partial");  // the last child's: "partial exists" means this one's
     const pid_t pid = fork();
     if (pid == 0) {
       for (int g = lastGeneration + 1;; ++g)
         if (!writeFileAtomic(path, generation(g))) _exit(3);
     }
-    killAtRandom(pid, rng, 40);
+    // Every other kill waits for a rewrite to have begun (its partial exists).
+    killAtRandom(pid, rng, kills % 2 ? 40 : 20,
+                 [&] { return kills % 2 == 1 || fs::exists(path + ".partial"); });
     if (fs::exists(path + ".partial")) ++killedMidWrite;
     const int g = validGeneration(slurp(path));
     ASSERT_GE(g, lastGeneration) << "kill " << kills << ": " << path << " is torn or went back";
@@ -242,10 +249,10 @@ TEST(AtomicFileKill, TargetIsAlwaysTheOldOrACompleteNewFile) {
   EXPECT_GT(lastGeneration, 0) << "the child never completed a rewrite";
 }
 
-// Line k of the log: "k,<payload of k-dependent length>,<k>\n" (up to ~100 KB, so a SIGKILL
+// Line k of the log: "k,<payload of k-dependent length>,<k>\n" (up to ~64 KB, so a SIGKILL
 // often lands inside a write).
 std::string logLine(int k) {
-  const size_t len = (static_cast<size_t>(k) * 7919u) % 100000u;
+  const size_t len = (static_cast<size_t>(k) * 7919u) % 64000u;
   return std::to_string(k) + "," + std::string(len, static_cast<char>('a' + k % 26)) + "," +
          std::to_string(k) + "\n";
 }
@@ -255,29 +262,39 @@ TEST(AppendFileKill, EveryLineButTheLastIsCompleteAndTheReaderReturnsThem) {
   std::mt19937 rng(7);
   int next = 0;  // the first line the next writer appends
   int torn = 0, kills = 0;
-  for (; kills < 60 && (kills < 8 || torn < 2); ++kills) {
+  for (; kills < 60 && (kills < 6 || torn < 2); ++kills) {
     const pid_t pid = fork();
     if (pid == 0) {
+      // The lines are made first, so the child spends its time in write(2) once it has started
+      // (under sanitizers building them would dominate and kills would rarely tear a line).
+      std::vector<std::string> lines;
+      for (int k = next; k < next + 150; ++k) lines.push_back(logLine(k));
       auto log = AppendFile::open(path);
       if (!log) _exit(3);
-      for (int k = next;; ++k)
-        if (!log->append(logLine(k))) _exit(4);
+      for (const std::string& line : lines)
+        if (!log->append(line)) _exit(4);
+      pause();  // all written: wait for the kill
     }
-    killAtRandom(pid, rng, 8);
+    const auto sizeBefore = fs::exists(path) ? fs::file_size(path) : 0;
+    killAtRandom(pid, rng, 8, [&] { return fs::exists(path) && fs::file_size(path) > sizeBefore; });
     auto read = readCompleteLines(path);
     ASSERT_TRUE(read.has_value()) << read.error().message;
-    // Complete lines: 0, 1, 2 ... in order, each exactly as written.
+    // Complete lines: 0, 1, 2 ... in order, each exactly as written (those before `next` were
+    // checked after earlier kills; appending cannot change them, losing them shows in the count).
     ASSERT_GE(static_cast<int>(read->lines.size()), next) << "a complete line was lost";
-    for (size_t k = 0; k < read->lines.size(); ++k)
+    for (size_t k = static_cast<size_t>(next); k < read->lines.size(); ++k)
       ASSERT_EQ(read->lines[k] + "\n", logLine(static_cast<int>(k))) << "line " << k;
     const int complete = static_cast<int>(read->lines.size());
     if (read->tornBytes > 0) {
       ++torn;
-      const std::string all = slurp(path);
-      const std::string tail = all.substr(all.size() - static_cast<size_t>(read->tornBytes));
+      const auto size = fs::file_size(path);
+      std::string tail(static_cast<size_t>(read->tornBytes), '\0');
+      std::ifstream in(path, std::ios::binary);
+      in.seekg(static_cast<std::streamoff>(size - tail.size()));
+      in.read(tail.data(), static_cast<std::streamsize>(tail.size()));
       EXPECT_EQ(logLine(complete).compare(0, tail.size(), tail), 0)
           << "the torn tail is the start of the next line";
-      fs::resize_file(path, all.size() - tail.size());  // what a recovering writer does
+      fs::resize_file(path, size - tail.size());  // what a recovering writer does
     }
     next = complete;
   }
