@@ -186,8 +186,11 @@ TEST(SessionKill, KilledWriterLeavesASessionReplayableToItsLastFrame) {
       recordVideo(dir, 1000, true);
       _exit(0);
     }
-    // Wait for the session to exist, then kill at a random moment while frames are written.
-    for (int i = 0; i < 500 && !fs::exists(dir + "/session.json"); ++i)
+    // Wait for the first frame (slow to come under sanitizers), then kill at a random moment
+    // while frames are written. (A session killed before its first frame holds none: replay
+    // then says "<dir>: session holds no frames".)
+    std::error_code ec;
+    for (int i = 0; i < 2500 && !(fs::file_size(dir + "/frames.mjpeg", ec) > 0 && !ec); ++i)
       std::this_thread::sleep_for(std::chrono::milliseconds(2));
     std::this_thread::sleep_for(std::chrono::microseconds(5000 + rng() % 100000));
     kill(pid, SIGKILL);
