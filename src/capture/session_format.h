@@ -43,7 +43,7 @@ struct SessionInfo {
   std::string device;       // the camera device, "" when not a camera
   std::string pixelFormat;  // the camera's format ("MJPEG", "YUYV"), "" when unknown
   int width = 0, height = 0;
-  double fps = 0;           // nominal
+  double fps = 0;  // nominal
   int jpegQuality = 95;
   bool complete = false;    // the recording ended cleanly
   int64_t frameCount = -1;  // when complete

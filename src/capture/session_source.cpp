@@ -89,8 +89,8 @@ core::Result<std::unique_ptr<SessionSource>> SessionSource::open(const std::stri
                       " (frames and timestamps disagree)");
   if (s->info_.complete) {
     if (listed != s->info_.frameCount)
-      return core::fail(tsPath + ": lists " + std::to_string(listed) + " frames, " +
-                        kSessionJson + " says " + std::to_string(s->info_.frameCount));
+      return core::fail(tsPath + ": lists " + std::to_string(listed) + " frames, " + kSessionJson +
+                        " says " + std::to_string(s->info_.frameCount));
     if (lines->tornBytes > 0)
       return core::fail(tsPath + ": " + std::to_string(lines->tornBytes) +
                         " bytes after the last complete line");
@@ -174,8 +174,8 @@ void SessionSource::interrupt() {
 }
 
 std::string SessionSource::describe() const {
-  return dir_ + " (session of " + (info_.source.empty() ? "unknown source" : info_.source) +
-         ", " + std::to_string(entries_.size()) + " frames)";
+  return dir_ + " (session of " + (info_.source.empty() ? "unknown source" : info_.source) + ", " +
+         std::to_string(entries_.size()) + " frames)";
 }
 
 }  // namespace mimic::capture

@@ -17,7 +17,8 @@
 //   "<dir>/timestamps.csv: cannot read (No such file or directory)" (and frames.mjpeg alike)
 //   "<dir>/timestamps.csv: line 1: expected the header \"seq,capture_us,...\""
 //   "<dir>/timestamps.csv: line <L>: expected seq,capture_us,arrival_us,offset,bytes (integers)"
-//   "<dir>/timestamps.csv: line <L>: frame at byte <o> does not follow the previous one (ends at <e>)"
+//   "<dir>/timestamps.csv: line <L>: frame at byte <o> does not follow the previous one
+//       (ends at <e>)"
 //   "<dir>/timestamps.csv: line <L>: seq <s> does not increase (previous <p>)"
 //   "<dir>/frames.mjpeg: holds <n> bytes, but timestamps.csv lists <N> frames ending at byte <e>
 //       (frames and timestamps disagree)"

@@ -26,8 +26,10 @@ namespace mimic::capture {
 class SessionWriter {
  public:
   struct Options {
-    int jpegQuality = 95;  // 95: indistinguishable from the camera's own MJPEG, ~3x smaller than PNG
-    int syncEvery = 0;     // fdatasync both logs every N frames (0: never; survives SIGKILL)
+    // 95: a mean absolute difference under 3 grey levels from the source (tested), about 40 KB
+    // a 640x360 frame.
+    int jpegQuality = 95;
+    int syncEvery = 0;  // fdatasync both logs every N frames (0: never; survives SIGKILL)
   };
 
   // Creates `dir` (and parents) and writes session.json with complete = false. `info`'s

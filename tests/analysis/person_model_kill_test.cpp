@@ -66,8 +66,8 @@ TEST(PersonModelKill, SavedModelIsAlwaysAbsentOrLoadable) {
     kill(pid, SIGKILL);
     int status = 0;
     waitpid(pid, &status, 0);
-    ASSERT_TRUE(WIFSIGNALED(status)) << "the writer stopped by itself (exit "
-                                     << WEXITSTATUS(status) << ")";
+    ASSERT_TRUE(WIFSIGNALED(status))
+        << "the writer stopped by itself (exit " << WEXITSTATUS(status) << ")";
     if (fs::exists(path + ".partial")) ++killedMidWrite;
     if (!fs::exists(path)) {
       ASSERT_EQ(lastGeneration, -1) << "a saved model disappeared";

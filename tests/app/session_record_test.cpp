@@ -102,9 +102,11 @@ TEST_F(SessionRecord, EveryCapturedFrameIsRecordedAndEveryProcessedOneTraced) {
 
 TEST_F(SessionRecord, ReplayOfTheSessionHasItsFramesAndTimestamps) {
   const std::string trace = testing::processTmp() + "/session_replay.jsonl";
-  auto r = runMimic("replay " + dir_ + " --headless --pace fast --trace " + trace, "replay_session");
+  auto r =
+      runMimic("replay " + dir_ + " --headless --pace fast --trace " + trace, "replay_session");
   ASSERT_EQ(r.exitCode, 0) << r.err;
-  EXPECT_EQ((r.out + r.err).find("[warning]"), std::string::npos) << "a complete session: " << r.out;
+  EXPECT_EQ((r.out + r.err).find("[warning]"), std::string::npos)
+      << "a complete session: " << r.out;
   const auto times = sessionTimes(dir_);
   const auto lines = traceLines(trace);
   ASSERT_EQ(lines.size(), times.size());

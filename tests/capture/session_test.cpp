@@ -156,15 +156,15 @@ TEST(Session, UnfinishedSessionReplaysItsCompleteFramesAndSaysSo) {
   ASSERT_EQ(recordVideo(dir, 20, /*finish=*/false), 20);
   // What a kill mid-frame leaves: half an image and half a timestamps line after frame 19.
   const std::string frames = slurp(dir + "/frames.mjpeg");
-  std::ofstream(dir + "/frames.mjpeg", std::ios::app | std::ios::binary)
-      << frames.substr(0, 5000);
+  std::ofstream(dir + "/frames.mjpeg", std::ios::app | std::ios::binary) << frames.substr(0, 5000);
   std::ofstream(dir + "/timestamps.csv", std::ios::app) << "20,123";
   auto session = SessionSource::open(dir, Pacing::kFast);
   ASSERT_TRUE(session.has_value()) << session.error().message;
   EXPECT_EQ((*session)->recoveryNote(),
-            dir + ": the recording was not finished (killed?): recovered 20 frames; ignored a "
-                  "torn timestamps.csv line and 5000 bytes of frames.mjpeg after the last "
-                  "listed frame");
+            dir +
+                ": the recording was not finished (killed?): recovered 20 frames; ignored a "
+                "torn timestamps.csv line and 5000 bytes of frames.mjpeg after the last "
+                "listed frame");
   int n = 0;
   while (auto frame = (*session)->next()) {
     ASSERT_TRUE(frame.has_value()) << frame.error().message;
@@ -266,23 +266,22 @@ TEST(SessionErrors, BadSessionsAreReportedNamingTheFile) {
   restore();
   // frames.mjpeg shorter than what timestamps.csv lists.
   std::ofstream(dir + "/frames.mjpeg", std::ios::binary) << frames.substr(0, frames.size() - 10);
-  EXPECT_EQ(errorOpening(dir), dir + "/frames.mjpeg: holds " +
-                                   std::to_string(frames.size() - 10) +
+  EXPECT_EQ(errorOpening(dir), dir + "/frames.mjpeg: holds " + std::to_string(frames.size() - 10) +
                                    " bytes, but timestamps.csv lists 6 frames ending at byte " +
                                    std::to_string(frames.size()) +
                                    " (frames and timestamps disagree)");
   restore();
   std::ofstream(dir + "/timestamps.csv", std::ios::app) << "x,y\n";
-  EXPECT_EQ(errorOpening(dir), dir + "/timestamps.csv: line 8: expected "
-                                     "seq,capture_us,arrival_us,offset,bytes (integers)");
+  EXPECT_EQ(errorOpening(dir), dir +
+                                   "/timestamps.csv: line 8: expected "
+                                   "seq,capture_us,arrival_us,offset,bytes (integers)");
   restore();
 
   // A corrupt frame: frame 3's JPEG start marker overwritten.
   const std::vector<std::string>& l = lines->lines;
   long long seq, cap, arr, offset, bytes;
-  ASSERT_EQ(std::sscanf(l[4].c_str(), "%lld,%lld,%lld,%lld,%lld", &seq, &cap, &arr, &offset,
-                        &bytes),
-            5);
+  ASSERT_EQ(
+      std::sscanf(l[4].c_str(), "%lld,%lld,%lld,%lld,%lld", &seq, &cap, &arr, &offset, &bytes), 5);
   std::string damaged = frames;
   damaged[static_cast<size_t>(offset)] = 0;
   std::ofstream(dir + "/frames.mjpeg", std::ios::binary) << damaged;

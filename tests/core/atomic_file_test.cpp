@@ -72,7 +72,7 @@ TEST(AtomicFile, UncommittedFileIsRemovedAndTheOldContentStays) {
     ASSERT_TRUE(file.has_value());
     ASSERT_TRUE(file->write("half a new mod").has_value());
     AtomicFile moved = std::move(*file);  // the moved-from object must not remove anything
-  }  // destroyed without commit
+  }                                       // destroyed without commit
   EXPECT_EQ(slurp(path), "old model");
   EXPECT_FALSE(fs::exists(path + ".partial"));
 }
@@ -168,7 +168,8 @@ TEST(AppendFile, AppendsWholeRecordsAndTracksTheSize) {
 
   auto missing = AppendFile::open("/nonexistent-dir/log");
   ASSERT_FALSE(missing.has_value());
-  EXPECT_EQ(missing.error().message, "/nonexistent-dir/log: cannot write (No such file or directory)");
+  EXPECT_EQ(missing.error().message,
+            "/nonexistent-dir/log: cannot write (No such file or directory)");
 }
 
 TEST(AppendFile, ReaderIgnoresATornLastLine) {
