@@ -89,7 +89,8 @@ core::Result<PipelineSummary> runPipeline(capture::FrameSource& source,
   PipelineSummary summary;
   std::optional<TraceWriter> trace;
   if (!options.tracePath.empty()) {
-    auto opened = TraceWriter::open(options.tracePath);
+    auto opened = options.traceAppend ? TraceWriter::openAppend(options.tracePath)
+                                      : TraceWriter::open(options.tracePath);
     if (!opened) return std::unexpected(opened.error());
     trace.emplace(std::move(*opened));
   }
@@ -97,13 +98,17 @@ core::Result<PipelineSummary> runPipeline(capture::FrameSource& source,
   auto captured = makeChannel<CapturedFrame>(options.live, config.pipeline.queueCapacity);
   auto analysed = makeChannel<AnalysedFrame>(options.live, config.pipeline.queueCapacity);
   std::optional<core::Error> sourceError;
+  std::optional<core::Error> recordError;  // options.onCaptured failed
   std::atomic<int64_t> framesCaptured{0};
+  // --max-frames counts captured frames where nothing is dropped (replay) or every captured frame
+  // is kept (a recording), processed frames in live runs (the mailbox drops some).
+  const bool countCaptured = !options.live || static_cast<bool>(options.onCaptured);
   const int64_t startUs = core::monotonicNowUs();
 
   std::thread captureThread([&] {
     for (;;) {
       // Live: the main thread counts (the mailboxes drop frames a slow stage has no time for).
-      if (!options.live && options.maxFrames >= 0 && framesCaptured.load() >= options.maxFrames)
+      if (countCaptured && options.maxFrames >= 0 && framesCaptured.load() >= options.maxFrames)
         break;
       const int64_t t0 = core::monotonicNowUs();
       auto next = source.next();
@@ -115,6 +120,12 @@ core::Result<PipelineSummary> runPipeline(capture::FrameSource& source,
       CapturedFrame item;
       item.timings.set("capture", core::monotonicNowUs() - t0);
       item.frame = std::make_shared<const capture::Frame>(std::move(**next));
+      if (options.onCaptured) {
+        if (auto recorded = options.onCaptured(*item.frame); !recorded) {
+          recordError = recorded.error();
+          break;
+        }
+      }
       ++framesCaptured;
       if (!captured->push(std::move(item))) break;
     }
@@ -228,7 +239,7 @@ core::Result<PipelineSummary> runPipeline(capture::FrameSource& source,
     ++summary.framesProcessed;
     if (item.face.ok()) ++summary.framesTracked;
     if (item.reading.valid) ++summary.framesRead;
-    if (options.live && options.maxFrames >= 0 && summary.framesProcessed >= options.maxFrames) {
+    if (!countCaptured && options.maxFrames >= 0 && summary.framesProcessed >= options.maxFrames) {
       stopUpstream();
       break;
     }
@@ -248,6 +259,7 @@ core::Result<PipelineSummary> runPipeline(capture::FrameSource& source,
   if (trace) {
     if (auto done = trace->finish(); !done) return std::unexpected(done.error());
   }
+  if (recordError) return std::unexpected(*recordError);
   return summary;
 }
 

@@ -9,6 +9,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -27,7 +28,8 @@ struct PipelineOptions {
   std::string outPath;        // overlay video, optional
   std::string tracePath;      // JSONL trace, optional
   int64_t maxFrames = -1;     // stop after this many frames (-1 = all): captured (replay, where
-                              // all are processed), processed (live, where mailboxes drop some)
+                              // all are processed, and recordings, where all are saved),
+                              // processed (live, where mailboxes drop some)
   std::string title = "mimic";
   const analysis::ExpressionReader* reader = nullptr;  // person model: read expressions
   bool readLayout = false;    // camera + large disk (mimic read) instead of camera + avatar
@@ -36,6 +38,11 @@ struct PipelineOptions {
   std::string dynamicsPath;   // empty = config/dynamics_default.json
   uint64_t seed = 1;
   std::string drive;          // "mimic", "retarget", "" = mimic with a person model
+  // Recording (mimic record): called on the capture thread with every captured frame before it
+  // enters the analysis mailbox, so it sees the frames live mode drops; an error stops the run
+  // and is returned after the outputs are completed.
+  std::function<core::Result<void>(const capture::Frame&)> onCaptured;
+  bool traceAppend = false;   // trace lines on disk as written (a session's trace.jsonl)
 };
 
 struct PipelineSummary {

@@ -4,7 +4,9 @@
 #include <gtest/gtest.h>
 
 #include <opencv2/videoio.hpp>
+#include <cstdio>
 #include <sstream>
+#include <vector>
 #include <string>
 
 #include "app/run_binary.h"
@@ -65,6 +67,68 @@ TEST_F(FakeCameraLive, LiveSurvivesTheCameraVanishing) {
   const Trace t = readTrace(dir + "/vanish.jsonl");
   EXPECT_EQ(t.lines, 40);
   EXPECT_GE(t.ok, 30);
+}
+
+// `mimic record` through the camera: every captured frame with its driver timestamp, replayed
+// with the recorded timestamps; and a recorder killed with SIGKILL mid-run leaves a session
+// that replays up to its last complete frame.
+std::vector<std::pair<int64_t, int64_t>> sessionTimestamps(const std::string& dir) {
+  std::vector<std::pair<int64_t, int64_t>> out;  // seq, capture_us
+  std::istringstream in(testing::readFile(dir + "/timestamps.csv"));
+  std::string line;
+  std::getline(in, line);  // header
+  while (std::getline(in, line)) {
+    long long seq = 0, us = 0;
+    if (std::sscanf(line.c_str(), "%lld,%lld", &seq, &us) == 2) out.emplace_back(seq, us);
+  }
+  return out;
+}
+std::vector<std::pair<int64_t, int64_t>> traceTimestamps(const std::string& path) {
+  std::vector<std::pair<int64_t, int64_t>> out;
+  std::istringstream in(testing::readFile(path));
+  for (std::string line; std::getline(in, line);) {
+    long long seq = 0, us = 0;
+    if (std::sscanf(line.c_str(), "{\"seq\":%lld,\"ts_us\":%lld", &seq, &us) == 2) out.emplace_back(seq, us);
+  }
+  return out;
+}
+
+TEST_F(FakeCameraLive, RecordSavesEveryFrameAndReplaysWithItsTimestamps) {
+  const std::string dir = testing::processTmp() + "/session";
+  const testing::RunResult r = testing::runMimic(
+      std::string("record --device ") + kDevice + " --headless --max-frames 40 --out " + dir, "record");
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const auto recorded = sessionTimestamps(dir);
+  ASSERT_EQ(recorded.size(), 40u);
+  for (size_t i = 1; i < recorded.size(); ++i) {
+    EXPECT_GT(recorded[i].first, recorded[i - 1].first);
+    EXPECT_GT(recorded[i].second, recorded[i - 1].second);
+  }
+  EXPECT_NE(testing::readFile(dir + "/session.json").find("\"complete\": true"), std::string::npos);
+  const testing::RunResult replay = testing::runMimic(
+      "replay " + dir + " --headless --pace fast --trace " + dir + "_replay.jsonl", "replay_session");
+  ASSERT_EQ(replay.exitCode, 0) << replay.err;
+  EXPECT_EQ(traceTimestamps(dir + "_replay.jsonl"), recorded)
+      << "the replay carries each frame's recorded sequence number and capture time";
+}
+
+TEST_F(FakeCameraLive, KilledRecordingReplaysUpToItsLastCompleteFrame) {
+  const std::string dir = testing::processTmp() + "/killed";
+  // No --max-frames: the recorder runs until SIGKILL after 5 s.
+  const testing::RunResult r = testing::runMimic(
+      std::string("record --device ") + kDevice + " --headless --out " + dir, "record_killed",
+      "timeout -s KILL 5 ");
+  EXPECT_NE(r.exitCode, 0) << "killed";
+  EXPECT_NE(testing::readFile(dir + "/session.json").find("\"complete\": false"), std::string::npos);
+  const auto recorded = sessionTimestamps(dir);
+  ASSERT_GT(recorded.size(), 20u) << "about 30 fps for several seconds";
+  const testing::RunResult replay = testing::runMimic(
+      "replay " + dir + " --headless --pace fast --trace " + dir + "_replay.jsonl", "replay_killed");
+  ASSERT_EQ(replay.exitCode, 0) << replay.err;
+  EXPECT_NE((replay.out + replay.err).find("the recording was not finished (killed?): recovered"),
+            std::string::npos) << replay.out + replay.err;
+  EXPECT_EQ(traceTimestamps(dir + "_replay.jsonl"), recorded)
+      << "every complete frame, and only those, replays";
 }
 
 TEST_F(FakeCameraLive, LiveOnAnUnsupportedCameraSaysWhy) {
