@@ -462,6 +462,50 @@ TEST(AvatarDriveFranck, BothDrivesSmileOnTheLaughsAndMimicIsSmoother) {
             mimic.names.end());
 }
 
+TEST_F(AvatarDrive, FaceLostMidRecordingTheAvatarRelaxesThenImitatesAgain) {
+  // The Pexels clip with frames 300-359 blacked out (the face leaves), replayed in the mimic
+  // drive: while the face is gone the avatar relaxes to the neutral through its motion models
+  // (no jump), and a few frames after it returns the tracker has it and the avatar moves again.
+  const std::string video = mimic::testing::processTmp() + "/blanked.mp4";
+  const std::string command = "ffmpeg -nostdin -y -loglevel error -i " + kShared +
+                              "/recordings/pexels_langer_sad_to_joy.mp4 -an -vf "
+                              "\"drawbox=enable='between(n,300,359)':x=0:y=0:w=iw:h=ih:color=black:t=fill\" " +
+                              video;
+  ASSERT_EQ(std::system(command.c_str()), 0) << command;
+  const DriveTrace t = replayDrive(video, *modelPath_, "mimic", "", "blanked");
+  ASSERT_GT(t.weights.size(), 420u);
+  auto norm = [&](size_t f) {
+    double s = 0;
+    for (double w : t.weights[f]) s += w * w;
+    return std::sqrt(s);
+  };
+  std::vector<std::string> status;
+  {
+    std::ifstream in(mimic::testing::processTmp() + "/drive_mimicblanked.jsonl");
+    for (std::string line; std::getline(in, line);)
+      status.push_back(nlohmann::json::parse(line).at("status").get<std::string>());
+  }
+  ASSERT_EQ(status.size(), t.weights.size());
+  for (size_t f = 300; f < 360; ++f) EXPECT_EQ(status[f], "lost") << "frame " << f;
+  const double before = norm(299);
+  ASSERT_GT(before, 0.3) << "the avatar shows an expression before the face goes";
+  EXPECT_LT(norm(359), 0.1 * before) << "relaxed to the neutral while the face is gone";
+  // No jump: the weights change little from one frame to the next while relaxing.
+  double step = 0;
+  for (size_t f = 301; f < 360; ++f) {
+    double d = 0;
+    for (size_t k = 0; k < t.names.size(); ++k) d += std::pow(t.weights[f][k] - t.weights[f - 1][k], 2);
+    step = std::max(step, std::sqrt(d));
+  }
+  EXPECT_LT(step, 0.35 * before);
+  int back = -1;
+  for (size_t f = 360; f < status.size() && back < 0; ++f)
+    if (status[f] == "ok") back = static_cast<int>(f) - 360;
+  EXPECT_GE(back, 0);
+  EXPECT_LE(back, 3) << "re-acquired within 3 frames";
+  EXPECT_GT(norm(std::min<size_t>(400, t.weights.size() - 1)), 0.3 * before) << "imitating again";
+}
+
 TEST_F(AvatarDrive, EmotionMorphAvatarShowsSadOnTheSadFrames) {
   // RobotExpressive has only Angry, Surprised and Sad morphs: driven from the reading's label.
   const std::string video = kShared + "/recordings/pexels_langer_sad_to_joy.mp4";
