@@ -9,6 +9,7 @@
 #include "app/command.h"
 #include "app/pipeline.h"
 #include "app/run_modes.h"
+#include "capture/looping_source.h"
 #include "capture/session_source.h"
 #include "capture/v4l2_source.h"
 #include "capture/video_file_source.h"
@@ -46,6 +47,10 @@ void addRunOptions(CLI::App* cmd, RunOptions& o, bool personRequired) {
                   "models) or retarget (the appearance through the map A, frame by frame); `d` "
                   "switches in the window. Without --person the avatar follows the landmarks")
       ->check(CLI::IsMember({"mimic", "retarget"}));
+  cmd->add_option("--report-every", o.reportEveryS,
+                  "Every this many seconds, log the last window's latency and frame-time "
+                  "percentiles and the resident memory (default: never; 60 with replay --loop)")
+      ->check(CLI::PositiveNumber);
 }
 
 namespace {
@@ -61,6 +66,12 @@ void printSummary(const char* mode, const PipelineSummary& s, const RunOptions& 
                  static_cast<long long>(s.framesRead));
   if (!o.out.empty()) std::fprintf(stderr, "%s: wrote video %s\n", mode, o.out.c_str());
   if (!o.trace.empty()) std::fprintf(stderr, "%s: wrote trace %s\n", mode, o.trace.c_str());
+  if (s.stats) {
+    if (const std::string line = s.stats->summaryLine(); !line.empty())
+      std::fprintf(stderr, "%s: %s\n", mode, line.c_str());
+    if (const std::string line = s.stats->driftLine(); !line.empty())
+      std::fprintf(stderr, "%s: %s\n", mode, line.c_str());
+  }
 }
 
 }  // namespace
@@ -112,6 +123,7 @@ void run(const char* mode, capture::FrameSource& source, const core::Config& con
   options.maxFrames = o.maxFrames;
   options.onCaptured = o.onCaptured;
   options.traceAppend = o.traceAppend;
+  options.reportEveryUs = static_cast<int64_t>(o.reportEveryS * 1e6);
   options.title = std::string("mimic ") + mode + " - " + source.describe();
   installInterruptHandlers();
   auto summary = runPipeline(source, **tracker, config, options);
@@ -132,20 +144,37 @@ void replayFile(const char* mode, const std::string& video, const RunOptions& o,
   std::string pace = o.pace.empty() ? config->pipeline.pacing : o.pace;
   if (pace == "auto") pace = o.headless ? "fast" : "realtime";
   const capture::Pacing pacing = pace == "fast" ? capture::Pacing::kFast : capture::Pacing::kRealtime;
-  if (capture::SessionSource::isSession(video)) {  // a folder written by `mimic record`
-    auto session = capture::SessionSource::open(video, pacing);
-    if (!session) return context.fail(session.error().message);
-    if (!(*session)->recoveryNote().empty()) spdlog::warn("{}", (*session)->recoveryNote());
-    return run(mode, **session, *config, o, /*live=*/false, context, readLayout);
+  const bool session = capture::SessionSource::isSession(video);  // a `mimic record` folder
+  bool noted = false;
+  // Each pass of --loop opens the recording afresh.
+  auto open = [&]() -> core::Result<std::unique_ptr<capture::FrameSource>> {
+    if (session) {
+      auto opened = capture::SessionSource::open(video, pacing);
+      if (!opened) return std::unexpected(opened.error());
+      if (!noted && !(*opened)->recoveryNote().empty()) spdlog::warn("{}", (*opened)->recoveryNote());
+      noted = true;
+      return std::unique_ptr<capture::FrameSource>(std::move(*opened));
+    }
+    auto opened = capture::VideoFileSource::open(video, pacing);
+    if (!opened) {
+      std::error_code ec;
+      if (std::filesystem::is_directory(video, ec))  // neither images nor a session
+        return std::unexpected(core::Error{opened.error().message +
+                                           "; not a recorded session either (no " +
+                                           capture::kSessionJson + ")"});
+      return std::unexpected(opened.error());
+    }
+    return std::unique_ptr<capture::FrameSource>(std::move(*opened));
+  };
+  if (o.loop > 1) {
+    auto looped = capture::LoopingSource::open(open, o.loop);
+    if (!looped) return context.fail(looped.error().message);
+    RunOptions soak = o;
+    if (soak.reportEveryS <= 0) soak.reportEveryS = 60;  // a soak run reports every minute
+    return run(mode, **looped, *config, soak, /*live=*/false, context, readLayout);
   }
-  auto source = capture::VideoFileSource::open(video, pacing);
-  if (!source) {
-    std::error_code ec;
-    if (std::filesystem::is_directory(video, ec))  // neither images nor a session
-      return context.fail(source.error().message + "; not a recorded session either (no " +
-                          capture::kSessionJson + ")");
-    return context.fail(source.error().message);
-  }
+  auto source = open();
+  if (!source) return context.fail(source.error().message);
   run(mode, **source, *config, o, /*live=*/false, context, readLayout);
 }
 
@@ -201,6 +230,10 @@ void registerReplayCommands(CLI::App& app, CommandContext& context) {
                     "realtime (recorded frame rate) or fast (as fast as possible); default: "
                     "config pipeline.pacing, auto = realtime in a window, fast headless")
         ->check(CLI::IsMember({"realtime", "fast"}));
+    cmd->add_option("--loop", o->loop,
+                    "Play the recording this many times in a row (a soak run; reports every "
+                    "minute unless --report-every says otherwise)")
+        ->check(CLI::Range(1, 1000000));
     cmd->callback([&context, video, o] { replayFile("replay", *video, *o, context, false); });
   }
   {

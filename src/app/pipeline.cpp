@@ -30,6 +30,8 @@ struct AnalysedFrame {
   analysis::FaceFit face;
   analysis::ExpressionReading reading;
   core::StageTimings timings;
+  int64_t analysedUs = 0;  // monotonic: the analysis thread finished this frame
+  int64_t analysisUs = 0;  // time spent tracking and reading it
 };
 
 template <class T>
@@ -95,6 +97,30 @@ core::Result<PipelineSummary> runPipeline(capture::FrameSource& source,
     trace.emplace(std::move(*opened));
   }
 
+  PresenterOptions view;
+  view.layout = options.readLayout ? render::ViewLayout::kRead : render::ViewLayout::kImitate;
+  view.viewSize = options.viewSize;
+  view.window = !options.headless;
+  view.title = options.title;
+  view.outPath = options.outPath;
+  view.codec = config.output.codec;
+  view.fps = source.nominalFps();
+  view.avatarPath = options.avatarPath;
+  view.dynamicsPath = options.dynamicsPath;
+  view.seed = options.seed;
+  view.source = source.describe();
+  view.drive = options.drive;
+  view.draw = !options.headless || !options.outPath.empty();
+  std::unique_ptr<Presenter> presenter;
+  // Headless with only a trace, the presenter still drives the avatar (the trace's "avatar").
+  // Created (avatar loaded, window opened) before capture starts, so the first frames do not
+  // wait in the queues for it: they would carry seconds of start-up as latency.
+  if (!options.headless || !options.outPath.empty() || trace) {
+    auto created = Presenter::create(view, options.reader);
+    if (!created) return std::unexpected(created.error());
+    presenter = std::move(*created);
+  }
+
   auto captured = makeChannel<CapturedFrame>(options.live, config.pipeline.queueCapacity);
   auto analysed = makeChannel<AnalysedFrame>(options.live, config.pipeline.queueCapacity);
   std::optional<core::Error> sourceError;
@@ -152,6 +178,8 @@ core::Result<PipelineSummary> runPipeline(capture::FrameSource& source,
         out.timings.set("read", core::monotonicNowUs() - t1);
       }
       out.frame = std::move(item->frame);
+      out.analysedUs = core::monotonicNowUs();
+      out.analysisUs = out.analysedUs - t0;
       if (!analysed->push(std::move(out))) break;
     }
     analysed->close();
@@ -163,35 +191,12 @@ core::Result<PipelineSummary> runPipeline(capture::FrameSource& source,
     captured->close();
     analysed->close();
   };
-  PresenterOptions view;
-  view.layout = options.readLayout ? render::ViewLayout::kRead : render::ViewLayout::kImitate;
-  view.viewSize = options.viewSize;
-  view.window = !options.headless;
-  view.title = options.title;
-  view.outPath = options.outPath;
-  view.codec = config.output.codec;
-  view.fps = source.nominalFps();
-  view.avatarPath = options.avatarPath;
-  view.dynamicsPath = options.dynamicsPath;
-  view.seed = options.seed;
-  view.source = source.describe();
-  view.drive = options.drive;
-  view.draw = !options.headless || !options.outPath.empty();
   core::Result<void> outcome;
-  std::unique_ptr<Presenter> presenter;
-  // Headless with only a trace, the presenter still drives the avatar (the trace's "avatar").
-  if (!options.headless || !options.outPath.empty() || trace) {
-    auto created = Presenter::create(view, options.reader);
-    if (!created) {
-      outcome = std::unexpected(created.error());
-      stopUpstream();
-    } else {
-      presenter = std::move(*created);
-    }
-  }
   RateMeter rate;
   AnalysedFrame item;
   TraceWriter::Avatar avatar;
+  auto stats = std::make_shared<RunStats>(startUs, options.reportEveryUs);
+  double lastLatencyMs = -1;  // the HUD shows the previous frame's (this one is not shown yet)
   while (outcome) {
     if (gInterrupt.load() || (presenter && presenter->closeRequested())) {
       summary.interrupted = true;
@@ -214,10 +219,8 @@ core::Result<PipelineSummary> runPipeline(capture::FrameSource& source,
 
     const int64_t t0 = core::monotonicNowUs();
     const double fps = rate.tick(t0);
-    // Latency only means something when timestamps are on the monotonic clock (live).
-    const double latencyMs = options.live ? (t0 - item.frame->timestampUs) / 1000.0 : -1;
     if (presenter) {
-      if (auto shown = presenter->present(*item.frame, item.face, item.reading, fps, latencyMs);
+      if (auto shown = presenter->present(*item.frame, item.face, item.reading, fps, lastLatencyMs);
           !shown) {
         outcome = shown;
         stopUpstream();
@@ -225,15 +228,25 @@ core::Result<PipelineSummary> runPipeline(capture::FrameSource& source,
       }
       trackerEnabled.store(presenter->trackerEnabled(), std::memory_order_relaxed);
     }
-    item.timings.set("render", core::monotonicNowUs() - t0);
+    const int64_t displayedUs = core::monotonicNowUs();
+    item.timings.set("render", displayedUs - t0);
+    // A camera's stamp is on the monotonic clock; a file's media time is not: its frames count
+    // from when the source handed them out.
+    const int64_t glassUs = options.live ? item.frame->timestampUs : item.frame->arrivalUs;
+    const int64_t latencyUs = displayedUs - glassUs;
+    lastLatencyMs = latencyUs / 1000.0;
+    stats->add(displayedUs, latencyUs, item.analysisUs, displayedUs - t0);
     if (trace) {
+      const TraceWriter::Times times{item.frame->timestampUs, item.frame->arrivalUs,
+                                     item.analysedUs, displayedUs, latencyUs};
       if (options.reader) {
         const analysis::ExpressionReading& r = item.reading;
         TraceWriter::Manifold m{r.valid, r.point.x, r.point.y, r.radius, r.error,
                                 r.nearestDirection, options.reader->label(r.nearestDirection)};
-        trace->write(item.face, item.timings, &m, avatarTrace(presenter.get(), avatar));
+        trace->write(item.face, item.timings, &m, avatarTrace(presenter.get(), avatar), &times);
       } else {
-        trace->write(item.face, item.timings, nullptr, avatarTrace(presenter.get(), avatar));
+        trace->write(item.face, item.timings, nullptr, avatarTrace(presenter.get(), avatar),
+                     &times);
       }
     }
     ++summary.framesProcessed;
@@ -251,6 +264,8 @@ core::Result<PipelineSummary> runPipeline(capture::FrameSource& source,
   summary.framesDropped = static_cast<int64_t>(captured->dropped() + analysed->dropped());
   summary.seconds = (core::monotonicNowUs() - startUs) / 1e6;
   summary.sourceError = sourceError;
+  stats->finish(core::monotonicNowUs());
+  summary.stats = stats;
   if (!outcome) return std::unexpected(outcome.error());
   // Complete the outputs even after a broken source or Ctrl-C: what was processed is kept.
   if (presenter) {

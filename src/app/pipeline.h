@@ -6,6 +6,13 @@
 // replay runs use blocking bounded queues (nothing dropped, deterministic output). Every
 // datum keeps its frame's capture timestamp and sequence number; per-stage timings go to the
 // trace. No exception crosses a thread: a failing stage closes its channels and reports.
+//
+// Every frame carries four timestamps on the monotonic clock (core/clock.h): capture (the
+// driver's stamp; a file's media time is not on this clock), arrival (handed out by the source:
+// for a paced file, when it was due), analysed (the analysis thread finished it) and displayed
+// (the main thread showed it: window swap, video write, or the avatar step of a trace-only run).
+// Latency is displayed minus capture in live runs, minus arrival for files; the trace has all
+// four, the HUD the last frame's latency, the summary its percentiles (RunStats).
 #pragma once
 
 #include <cstdint>
@@ -15,6 +22,7 @@
 #include <string>
 
 #include "analysis/fitting/fit_tracker.h"
+#include "app/run_stats.h"
 #include "analysis/person_model/expression_reader.h"
 #include "capture/frame_source.h"
 #include "core/config.h"
@@ -43,6 +51,9 @@ struct PipelineOptions {
   // and is returned after the outputs are completed.
   std::function<core::Result<void>(const capture::Frame&)> onCaptured;
   bool traceAppend = false;   // trace lines on disk as written (a session's trace.jsonl)
+  // Soak reports: every this many microseconds of run, log a window of latency, frame times and
+  // resident memory (RunStats); 0 = none.
+  int64_t reportEveryUs = 0;
 };
 
 struct PipelineSummary {
@@ -54,6 +65,8 @@ struct PipelineSummary {
   double seconds = 0;
   bool interrupted = false;     // Ctrl-C or window closed
   std::optional<core::Error> sourceError;  // the source broke (after the frames it gave)
+  // Latency (capture to display) and frame times of the displayed frames; soak windows.
+  std::shared_ptr<const RunStats> stats;
 };
 
 // Runs until the source ends, breaks, or the user interrupts. Returns an error only when the

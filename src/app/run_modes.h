@@ -28,6 +28,8 @@ struct RunOptions {
   uint64_t seed = 1;
   std::string tracker;  // "", "aam", "dlib"
   std::string drive;    // "", "mimic", "retarget"
+  int loop = 1;               // replay: play the recording this many times (soak runs)
+  double reportEveryS = 0;    // log a latency/frame-time/RSS window this often (0 = never)
   // record: every captured frame (PipelineOptions::onCaptured) and an append-only trace.
   std::function<core::Result<void>(const capture::Frame&)> onCaptured;
   bool traceAppend = false;

@@ -44,10 +44,10 @@ core::Result<TraceWriter> TraceWriter::openAppend(const std::string& path) {
 }
 
 void TraceWriter::write(const analysis::FaceFit& face, const core::StageTimings& timings,
-                        const Manifold* manifold, const Avatar* avatar) {
+                        const Manifold* manifold, const Avatar* avatar, const Times* times) {
   // Hand-formatted (not a JSON DOM) to stay allocation-free per frame; the fields are numbers
   // and fixed words, so no escaping is needed.
-  char buf[96];
+  char buf[160];
   line_.clear();
   line_ += "{\"seq\":";
   line_ += std::to_string(face.seq);
@@ -118,6 +118,16 @@ void TraceWriter::write(const analysis::FaceFit& face, const core::StageTimings&
     }
     std::snprintf(buf, sizeof buf, "},\"head\":{\"yaw\":%.2f,\"pitch\":%.2f,\"roll\":%.2f}}",
                   avatar->yawDeg, avatar->pitchDeg, avatar->rollDeg);
+    line_ += buf;
+  }
+  if (times) {
+    std::snprintf(buf, sizeof buf, ",\"times_us\":{\"capture\":%lld,\"arrival\":%lld,",
+                  static_cast<long long>(times->captureUs), static_cast<long long>(times->arrivalUs));
+    line_ += buf;
+    std::snprintf(buf, sizeof buf, "\"analysed\":%lld,\"displayed\":%lld},\"latency_us\":%lld",
+                  static_cast<long long>(times->analysedUs),
+                  static_cast<long long>(times->displayedUs),
+                  static_cast<long long>(times->latencyUs));
     line_ += buf;
   }
   line_ += "}\n";

@@ -16,6 +16,11 @@
 //             "head":{"yaw":..,"pitch":..,"roll":..}}
 // (every morph channel's weight in [0, 1] after the frame's display step; head in degrees).
 //
+// Every line also has the frame's timestamps on the monotonic clock and its latency (see
+// app/pipeline.h): "times_us":{"capture":..,"arrival":..,"analysed":..,"displayed":..},
+// "latency_us":.. (capture is the source's timestamp: a camera's driver stamp, a file's media
+// time, which is not on the monotonic clock).
+//
 // Later features add fields; existing ones keep their meaning (backwards compatible).
 // open(): the file is written to "<path>.partial" and renamed into place by finish()
 // (core/atomic_file.h), so a trace is never left half-written under its real name.
@@ -56,8 +61,12 @@ class TraceWriter {
     std::span<const std::string> names;  // one per weight
     float yawDeg = 0, pitchDeg = 0, rollDeg = 0;
   };
+  struct Times {
+    int64_t captureUs = 0, arrivalUs = 0, analysedUs = 0, displayedUs = 0, latencyUs = 0;
+  };
   void write(const analysis::FaceFit& face, const core::StageTimings& timings,
-             const Manifold* manifold = nullptr, const Avatar* avatar = nullptr);
+             const Manifold* manifold = nullptr, const Avatar* avatar = nullptr,
+             const Times* times = nullptr);
 
   // Flushes and renames the trace into place (open()), or syncs and closes it (openAppend());
   // reports the first failed write.

@@ -112,6 +112,38 @@ TEST_F(FakeCameraLive, RecordSavesEveryFrameAndReplaysWithItsTimestamps) {
       << "the replay carries each frame's recorded sequence number and capture time";
 }
 
+// Live latency through the camera path: the driver's buffer stamp (CLOCK_MONOTONIC) is the
+// capture time, so every frame's capture <= arrival <= analysed <= displayed on one clock, the
+// latency is displayed minus capture, and the summary prints its percentiles.
+TEST_F(FakeCameraLive, LiveFramesCarryCaptureToDisplayTimesOnOneClock) {
+  const std::string trace = testing::processTmp() + "/latency_live.jsonl";
+  const testing::RunResult r = testing::runMimic(
+      std::string("live --device ") + kDevice + " --headless --max-frames 30 --trace " + trace,
+      "latency_live");
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_NE(r.err.find("live: latency p50 "), std::string::npos) << r.err;
+  std::istringstream in(testing::readFile(trace));
+  int lines = 0;
+  for (std::string line; std::getline(in, line); ++lines) {
+    const size_t at = line.find("\"times_us\":");
+    ASSERT_NE(at, std::string::npos) << line;
+    long long capture = 0, arrival = 0, analysed = 0, displayed = 0, latency = 0;
+    ASSERT_EQ(std::sscanf(line.c_str() + at,
+                          "\"times_us\":{\"capture\":%lld,\"arrival\":%lld,\"analysed\":%lld,"
+                          "\"displayed\":%lld},\"latency_us\":%lld",
+                          &capture, &arrival, &analysed, &displayed, &latency),
+              5)
+        << line;
+    EXPECT_LE(capture, arrival) << line;
+    EXPECT_LE(arrival, analysed) << line;
+    EXPECT_LE(analysed, displayed) << line;
+    EXPECT_EQ(latency, displayed - capture) << line;
+    // One clock: a driver stamp on another clock (CLOCK_REALTIME) would be decades away.
+    EXPECT_LT(arrival - capture, 5'000'000) << line;
+  }
+  EXPECT_EQ(lines, 30);
+}
+
 TEST_F(FakeCameraLive, KilledRecordingReplaysUpToItsLastCompleteFrame) {
   const std::string dir = testing::processTmp() + "/killed";
   // No --max-frames: the recorder runs until SIGKILL after 5 s.
