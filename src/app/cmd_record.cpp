@@ -3,6 +3,7 @@
 // as it goes and replayable with `mimic replay <folder>`, also after the recorder was killed.
 #include <cstdio>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "app/run_modes.h"
@@ -33,20 +34,27 @@ void recordCamera(const CameraArgs& a, const std::string& out, const RunOptions&
   info.width = (*source)->width();
   info.height = (*source)->height();
   info.fps = (*source)->nominalFps();
-  auto writer = capture::SessionWriter::create(out, info);
-  if (!writer) return context.fail(writer.error().message);
-
+  // The session folder is created once the person model and the tracker are ready, so bad input
+  // (a corrupt --person, --tracker aam without one) leaves no empty session behind.
+  auto writer = std::make_shared<std::optional<capture::SessionWriter>>();
   RunOptions recording = o;
-  recording.trace = writer->tracePath();
+  recording.trace = out + "/" + capture::kSessionTrace;
   recording.traceAppend = true;
-  capture::SessionWriter* session = &*writer;
-  recording.onCaptured = [session](const capture::Frame& frame) { return session->write(frame); };
+  recording.beforeStart = [writer, out, info]() -> core::Result<void> {
+    auto created = capture::SessionWriter::create(out, info);
+    if (!created) return std::unexpected(created.error());
+    writer->emplace(std::move(*created));
+    return {};
+  };
+  recording.onCaptured = [writer](const capture::Frame& frame) { return (*writer)->write(frame); };
   run("record", **source, *config, recording, /*live=*/true, context);
+  if (!writer->has_value()) return;  // failed before recording (the error is reported)
   // Whatever stopped the run (Ctrl-C, a broken camera, a failed write), what was written is
   // kept and the session is closed consistently.
-  if (auto finished = writer->finish(); !finished) return context.fail(finished.error().message);
+  if (auto finished = (**writer).finish(); !finished)
+    return context.fail(finished.error().message);
   std::fprintf(stderr, "record: wrote session %s (%lld frames); replay it with: mimic replay %s\n",
-               out.c_str(), static_cast<long long>(writer->frames()), out.c_str());
+               out.c_str(), static_cast<long long>((**writer).frames()), out.c_str());
 }
 
 }  // namespace

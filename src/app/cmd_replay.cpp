@@ -125,6 +125,9 @@ void run(const char* mode, capture::FrameSource& source, const core::Config& con
   options.traceAppend = o.traceAppend;
   options.reportEveryUs = static_cast<int64_t>(o.reportEveryS * 1e6);
   options.title = std::string("mimic ") + mode + " - " + source.describe();
+  if (o.beforeStart) {
+    if (auto ready = o.beforeStart(); !ready) return context.fail(ready.error().message);
+  }
   installInterruptHandlers();
   auto summary = runPipeline(source, **tracker, config, options);
   if (!summary) return context.fail(summary.error().message);

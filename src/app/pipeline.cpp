@@ -113,9 +113,12 @@ core::Result<PipelineSummary> runPipeline(capture::FrameSource& source,
   view.draw = !options.headless || !options.outPath.empty();
   std::unique_ptr<Presenter> presenter;
   // Headless with only a trace, the presenter still drives the avatar (the trace's "avatar").
-  // Created (avatar loaded, window opened) before capture starts, so the first frames do not
-  // wait in the queues for it: they would carry seconds of start-up as latency.
-  if (!options.headless || !options.outPath.empty() || trace) {
+  const bool wantPresenter = !options.headless || !options.outPath.empty() || trace;
+  // A replay creates it (avatar loaded, window opened) before capture starts, so that its first
+  // frames do not wait seconds in the blocking queues and carry the start-up as latency. A live
+  // run starts capturing first: the mailboxes keep replacing the camera's stale start-up frames
+  // while the presenter loads (a recording saves them all), and the first frame shown is fresh.
+  if (wantPresenter && !options.live) {
     auto created = Presenter::create(view, options.reader);
     if (!created) return std::unexpected(created.error());
     presenter = std::move(*created);
@@ -192,6 +195,15 @@ core::Result<PipelineSummary> runPipeline(capture::FrameSource& source,
     analysed->close();
   };
   core::Result<void> outcome;
+  if (wantPresenter && options.live) {
+    auto created = Presenter::create(view, options.reader);
+    if (!created) {
+      outcome = std::unexpected(created.error());
+      stopUpstream();
+    } else {
+      presenter = std::move(*created);
+    }
+  }
   RateMeter rate;
   AnalysedFrame item;
   TraceWriter::Avatar avatar;

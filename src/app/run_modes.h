@@ -33,6 +33,9 @@ struct RunOptions {
   // record: every captured frame (PipelineOptions::onCaptured) and an append-only trace.
   std::function<core::Result<void>(const capture::Frame&)> onCaptured;
   bool traceAppend = false;
+  // Called once the person model and the tracker are ready, just before the pipeline starts
+  // (record creates its session folder there, so bad input leaves none); an error stops the run.
+  std::function<core::Result<void>()> beforeStart;
 };
 
 void addRunOptions(CLI::App* cmd, RunOptions& o, bool personRequired = false);

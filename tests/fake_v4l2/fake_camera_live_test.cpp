@@ -5,6 +5,8 @@
 
 #include <opencv2/videoio.hpp>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <sstream>
 #include <vector>
 #include <string>
@@ -144,13 +146,34 @@ TEST_F(FakeCameraLive, LiveFramesCarryCaptureToDisplayTimesOnOneClock) {
   EXPECT_EQ(lines, 30);
 }
 
+TEST_F(FakeCameraLive, RecordWithACorruptPersonModelFailsAndLeavesNoSession) {
+  const std::string dir = testing::processTmp() + "/bad_person_session";
+  const std::string model = testing::processTmp() + "/corrupt.model";
+  {
+    std::ofstream f(model, std::ios::binary);
+    f << "not a person model";
+  }
+  const testing::RunResult r = testing::runMimic(std::string("record --device ") + kDevice +
+                                                     " --headless --max-frames 5 --person " +
+                                                     model + " --out " + dir,
+                                                 "record_bad_person");
+  EXPECT_EQ(r.exitCode, 1) << r.err;
+  EXPECT_NE(r.err.find(model), std::string::npos) << "the error names the model file: " << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir)) << "no empty session folder is left behind";
+}
+
 TEST_F(FakeCameraLive, KilledRecordingReplaysUpToItsLastCompleteFrame) {
   const std::string dir = testing::processTmp() + "/killed";
-  // No --max-frames: the recorder runs until SIGKILL after 5 s.
-  const testing::RunResult r = testing::runMimic(
-      std::string("record --device ") + kDevice + " --headless --out " + dir, "record_killed",
-      "timeout -s KILL 5 ");
-  EXPECT_NE(r.exitCode, 0) << "killed";
+  // No --max-frames: the recorder runs until it is SIGKILLed, once it has saved 30 frames (a
+  // fixed delay would depend on how long start-up takes on a loaded machine; 60 s at most).
+  const std::string record = std::string(MIMIC_BINARY) + " record --device " + kDevice +
+                             " --headless --out " + dir;
+  const std::string script =
+      record + " >" + dir + ".out 2>" + dir + ".err </dev/null & pid=$!; " +
+      "for i in $(seq 600); do n=$(cat " + dir + "/timestamps.csv 2>/dev/null | wc -l); " +
+      "[ \"$n\" -gt 31 ] && break; sleep 0.1; done; kill -9 $pid; wait $pid";
+  const int status = std::system(("sh -c '" + script + "'").c_str());
+  EXPECT_NE(status, 0) << "killed: " << testing::readFile(dir + ".err");
   EXPECT_NE(testing::readFile(dir + "/session.json").find("\"complete\": false"), std::string::npos);
   const auto recorded = sessionTimestamps(dir);
   ASSERT_GT(recorded.size(), 20u) << "about 30 fps for several seconds";
