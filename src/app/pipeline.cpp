@@ -209,6 +209,8 @@ core::Result<PipelineSummary> runPipeline(capture::FrameSource& source,
   TraceWriter::Avatar avatar;
   auto stats = std::make_shared<RunStats>(startUs, options.reportEveryUs);
   double lastLatencyMs = -1;  // the HUD shows the previous frame's (this one is not shown yet)
+  constexpr int64_t kMinRefreshUs = 16667;
+  int64_t lastDrawEndUs = 0, lastRefreshCostUs = 0;  // the main thread's last draw
   while (outcome) {
     if (gInterrupt.load() || (presenter && presenter->closeRequested())) {
       summary.interrupted = true;
@@ -217,13 +219,19 @@ core::Result<PipelineSummary> runPipeline(capture::FrameSource& source,
     }
     const core::PopStatus status = analysed->popFor(item, std::chrono::milliseconds(10));
     if (status == core::PopStatus::kTimeout) {
-      // In a window the avatar moves at display rate between analysis results.
-      if (presenter && !options.headless) {
-        if (auto shown = presenter->refresh(core::monotonicNowUs()); !shown) {
+      // In a window the avatar moves at display rate between analysis results: at most 60 times
+      // a second, and never busier than half the time (a software renderer takes tens of ms a
+      // panel, and the next frame and the analysis thread need the cores too).
+      const int64_t now = core::monotonicNowUs();
+      if (presenter && !options.headless &&
+          now - lastDrawEndUs >= std::max<int64_t>(kMinRefreshUs, lastRefreshCostUs)) {
+        if (auto shown = presenter->refresh(now); !shown) {
           outcome = shown;
           stopUpstream();
           break;
         }
+        lastDrawEndUs = core::monotonicNowUs();
+        lastRefreshCostUs = lastDrawEndUs - now;
       }
       continue;
     }
@@ -241,6 +249,7 @@ core::Result<PipelineSummary> runPipeline(capture::FrameSource& source,
       trackerEnabled.store(presenter->trackerEnabled(), std::memory_order_relaxed);
     }
     const int64_t displayedUs = core::monotonicNowUs();
+    lastDrawEndUs = displayedUs;
     item.timings.set("render", displayedUs - t0);
     // A camera's stamp is on the monotonic clock; a file's media time is not: its frames count
     // from when the source handed them out.

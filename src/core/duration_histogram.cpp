@@ -7,8 +7,10 @@ namespace mimic::core {
 
 void DurationHistogram::add(int64_t micros) {
   micros = std::max<int64_t>(micros, 0);
-  const int64_t bin = micros / kBinUs;
-  if (bin < kBins) ++bins_[static_cast<size_t>(bin)];
+  const int64_t bin = micros < kFineEndUs
+                          ? micros / kBinUs
+                          : kFineBins + (micros - kFineEndUs) / kCoarseBinUs;
+  if (bin < kFineBins + kCoarseBins) ++bins_[static_cast<size_t>(bin)];
   else ++overflow_;
   ++count_;
   maxUs_ = std::max(maxUs_, micros);
@@ -24,9 +26,12 @@ double DurationHistogram::percentileMs(double p) const {
   const int64_t rank =
       std::max<int64_t>(1, static_cast<int64_t>(std::ceil(p / 100.0 * static_cast<double>(count_))));
   int64_t seen = 0;
-  for (int i = 0; i < kBins; ++i) {
+  for (int i = 0; i < kFineBins + kCoarseBins; ++i) {
     seen += bins_[static_cast<size_t>(i)];
-    if (seen >= rank) return std::min<int64_t>((i + 1) * kBinUs, maxUs_) / 1000.0;
+    if (seen < rank) continue;
+    const int64_t upperUs = i < kFineBins ? (i + 1) * kBinUs
+                                          : kFineEndUs + (i - kFineBins + 1) * kCoarseBinUs;
+    return std::min(upperUs, maxUs_) / 1000.0;
   }
   return maxUs_ / 1000.0;
 }

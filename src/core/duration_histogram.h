@@ -1,11 +1,12 @@
 // A histogram of durations (latencies, stage times) with percentiles, for run summaries and
 // soak reports.
 //
-// Fixed 0.1 ms bins from 0 to 2 s plus an overflow count, so add() never allocates (it runs
-// once per frame on the main thread). Percentiles are nearest-rank on the bins: the reported
-// value is the upper edge of the bin holding the rank-th smallest sample, so it is at most
-// 0.1 ms above the exact nearest-rank percentile; a rank in the overflow reports the exact
-// maximum. Not thread-safe: one writer (and reader) at a time.
+// Fixed bins, so add() never allocates (it runs once per frame on the main thread): 0.1 ms
+// wide from 0 to 2 s, 10 ms wide from 2 s to 60 s, then an overflow count. Percentiles are
+// nearest-rank on the bins: the reported value is the upper edge of the bin holding the rank-th
+// smallest sample (never above the maximum), so it is at most one bin width (0.1 ms below 2 s,
+// 10 ms above) over the exact nearest-rank percentile; a rank in the overflow reports the
+// exact maximum. Not thread-safe: one writer (and reader) at a time.
 #pragma once
 
 #include <array>
@@ -15,8 +16,11 @@ namespace mimic::core {
 
 class DurationHistogram {
  public:
-  static constexpr int64_t kBinUs = 100;
-  static constexpr int kBins = 20000;  // 0 .. 2 s
+  static constexpr int64_t kBinUs = 100;          // fine bins: 0 .. 2 s
+  static constexpr int kFineBins = 20000;
+  static constexpr int64_t kCoarseBinUs = 10000;  // coarse bins: 2 .. 60 s
+  static constexpr int kCoarseBins = 5800;
+  static constexpr int64_t kFineEndUs = kBinUs * kFineBins;
 
   // Negative durations (clock misuse) count as 0.
   void add(int64_t micros);
@@ -30,7 +34,7 @@ class DurationHistogram {
   double meanMs() const { return count_ ? sumUs_ / 1000.0 / static_cast<double>(count_) : -1; }
 
  private:
-  std::array<uint32_t, kBins> bins_{};
+  std::array<uint32_t, kFineBins + kCoarseBins> bins_{};
   int64_t count_ = 0;
   int64_t overflow_ = 0;
   int64_t maxUs_ = 0;

@@ -204,9 +204,11 @@ TEST_F(AvatarDrive, ControlMapCmaGivesEachDirectionItsOwnSolvedPose) {
   std::vector<float> w(model_->channels.size());
   for (Eigen::Index i = 0; i < nd; ++i) {
     map.atDisk(fan.embedding(0, i), fan.embedding(1, i), w);
-    for (size_t j = 0; j < truth.size(); ++j)
-      if (static_cast<Eigen::Index>(j) != i)
+    for (size_t j = 0; j < truth.size(); ++j) {
+      if (static_cast<Eigen::Index>(j) != i) {
         EXPECT_LT(distance(w, truth[i]), distance(w, truth[j])) << "direction " << i << " vs " << j;
+      }
+    }
   }
   map.atDisk(0, 0, w);
   EXPECT_LT(distance(w, truth.back()), 0.3 * distance(truth[0], truth.back()));

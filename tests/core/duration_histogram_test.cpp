@@ -26,11 +26,11 @@ TEST(DurationHistogram, EmptyReportsMinusOne) {
 
 TEST(DurationHistogram, PercentilesWithinOneBinOfTheSortedSample) {
   std::mt19937 rng(7);
-  std::lognormal_distribution<double> latency(std::log(40000.0), 0.5);  // ~40 ms, long tail
+  std::lognormal_distribution<double> latency(std::log(40000.0), 1.5);  // ~40 ms, tail to seconds
   std::vector<int64_t> samples;
   DurationHistogram h;
   for (int i = 0; i < 5000; ++i) {
-    const int64_t us = std::min<int64_t>(static_cast<int64_t>(latency(rng)), 1900000);
+    const int64_t us = static_cast<int64_t>(latency(rng));
     samples.push_back(us);
     h.add(us);
   }
@@ -38,7 +38,10 @@ TEST(DurationHistogram, PercentilesWithinOneBinOfTheSortedSample) {
     const double exact = exactPercentileMs(samples, p);
     const double got = h.percentileMs(p);
     EXPECT_GE(got, exact) << "p" << p;
-    EXPECT_LE(got, exact + DurationHistogram::kBinUs / 1000.0) << "p" << p;
+    const double binMs = (exact * 1000 < DurationHistogram::kFineEndUs ? DurationHistogram::kBinUs
+                                                                        : DurationHistogram::kCoarseBinUs) /
+                         1000.0;
+    EXPECT_LE(got, exact + binMs) << "p" << p;
   }
   EXPECT_DOUBLE_EQ(h.maxMs(), *std::max_element(samples.begin(), samples.end()) / 1000.0);
   double sum = 0;
@@ -57,13 +60,24 @@ TEST(DurationHistogram, SmallHandCountedCase) {
   EXPECT_DOUBLE_EQ(h.percentileMs(0), 10.1);
 }
 
+TEST(DurationHistogram, SecondsLongTailsKeepTheirOrderIn10MsBins) {
+  DurationHistogram h;
+  for (int i = 0; i < 50; ++i) h.add(40'000);  // 40 ms
+  for (int i = 0; i < 40; ++i) h.add(3'456'000);  // 3.456 s: a queue backed up
+  for (int i = 0; i < 10; ++i) h.add(5'001'000);
+  EXPECT_DOUBLE_EQ(h.percentileMs(50), 40.1);    // the 0.1 ms bin [40.0, 40.1)
+  EXPECT_DOUBLE_EQ(h.percentileMs(51), 3460.0);  // the 10 ms bin [3450, 3460)
+  EXPECT_DOUBLE_EQ(h.percentileMs(91), 5001.0);  // the bin's edge 5010 is above the maximum
+  EXPECT_EQ(h.overflow(), 0);
+}
+
 TEST(DurationHistogram, OverflowReportsTheExactMaximum) {
   DurationHistogram h;
   h.add(5000);
-  h.add(3'500'000);  // 3.5 s: past the last bin
-  h.add(-20);        // a clock step backwards counts as 0
+  h.add(75'000'000);  // 75 s: past the last bin
+  h.add(-20);         // a clock step backwards counts as 0
   EXPECT_EQ(h.overflow(), 1);
-  EXPECT_DOUBLE_EQ(h.percentileMs(100), 3500.0);
+  EXPECT_DOUBLE_EQ(h.percentileMs(100), 75000.0);
   EXPECT_DOUBLE_EQ(h.percentileMs(1), 0.1);  // the 0 ms sample's bin
   h.clear();
   EXPECT_EQ(h.count(), 0);

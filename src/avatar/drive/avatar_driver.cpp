@@ -5,6 +5,7 @@
 #include <cstdio>
 
 #include "avatar/model/default_head.h"
+#include "avatar/motion/landmark_track.h"
 
 namespace mimic::avatar {
 namespace {
@@ -15,12 +16,6 @@ constexpr float kPoseMedianStep = 0.05f;  // degrees per observation
 constexpr double kHeadTau = 0.1;          // s
 constexpr double kRetargetRelaxTau = 0.3; // s, retarget drive with the face lost
 constexpr size_t kMinArkitChannels = 10;  // ARKit-named channels for the name route
-
-Shape68 toShape(const analysis::Landmarks& px) {
-  Shape68 s{};
-  for (int i = 0; i < kMarkers; ++i) s[i] = {px[i].x, px[i].y};
-  return s;
-}
 
 }  // namespace
 
@@ -143,14 +138,14 @@ void AvatarDriver::publish() {
 }
 
 void AvatarDriver::setPersonNeutral(const analysis::Landmarks& neutralPx) {
-  const Shape68 s = toShape(neutralPx);
+  const Shape68 s = toShape68(neutralPx);
   const Similarity f = canonicalFrame(s);
   for (int i = 0; i < kMarkers; ++i) personNeutral_[i] = f.apply(s[i]);
   haveNeutral_ = fixedNeutral_ = true;
 }
 
 void AvatarDriver::setShapeTargets(const analysis::Landmarks& shapePx) {
-  const Shape68 s = toShape(shapePx);
+  const Shape68 s = toShape68(shapePx);
   const Similarity toCanonical = canonicalFrame(s);
   for (int i = 0; i < kMarkers; ++i) scratch_[i] = toCanonical.apply(s[i]);
   if (!haveNeutral_) {

@@ -14,8 +14,7 @@ constexpr int kSolvePasses = 4;        // warm-started solves per face when buil
 constexpr int kMaxHeldOutFaces = 400;  // spread evenly over the corpus
 
 Shape68 canonical(const analysis::Landmarks& px) {
-  Shape68 s{};
-  for (int i = 0; i < kMarkers; ++i) s[i] = {px[i].x, px[i].y};
+  Shape68 s = toShape68(px);
   const Similarity f = canonicalFrame(s);
   for (int i = 0; i < kMarkers; ++i) s[i] = f.apply(s[i]);
   return s;
