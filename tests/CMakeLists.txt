@@ -70,10 +70,18 @@ set_target_properties(fake_v4l2 PROPERTIES CXX_VISIBILITY_PRESET hidden)  # expo
 target_link_libraries(fake_v4l2 PRIVATE opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio
                       Threads::Threads ${CMAKE_DL_LIBS})
 set(fake_v4l2_preload "$<TARGET_FILE:fake_v4l2>")
-if(MIMIC_ASAN)  # an ASan process needs the ASan runtime first in its initial library list
-  execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libasan.so
-                  OUTPUT_VARIABLE asan_runtime OUTPUT_STRIP_TRAILING_WHITESPACE)
-  set(fake_v4l2_preload "${asan_runtime}:${fake_v4l2_preload}")
+if((MIMIC_ASAN OR MIMIC_TSAN) AND NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  # gcc links the sanitizer runtime dynamically: an ASan process needs it first in its initial
+  # library list (TSan alike). clang links it statically into each executable, so the shim alone
+  # is preloaded.
+  if(MIMIC_ASAN)
+    set(san_runtime libasan.so)
+  else()
+    set(san_runtime libtsan.so)
+  endif()
+  execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=${san_runtime}
+                  OUTPUT_VARIABLE san_runtime_path OUTPUT_STRIP_TRAILING_WHITESPACE)
+  set(fake_v4l2_preload "${san_runtime_path}:${fake_v4l2_preload}")
 endif()
 # mimic_tests_fakecam: V4l2Source itself; mimic_tests_fakecam_live: the mimic binary.
 function(mimic_fakecam_tests target source)

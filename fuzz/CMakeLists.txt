@@ -1,0 +1,15 @@
+# libFuzzer targets (MIMIC_FUZZ=ON, clang): each feeds its input to one of mimic's file readers.
+# scripts/test runs each for a bounded time on a copy of its seed corpus (fuzz/corpus/<name>/).
+set(MIMIC_FUZZ_TARGETS fuzz_config fuzz_person_model fuzz_dynamics fuzz_trace fuzz_session fuzz_gltf)
+set(fuzz_config_LIBS mimic::core)
+set(fuzz_person_model_LIBS mimic::analysis)
+set(fuzz_dynamics_LIBS mimic::avatar)
+set(fuzz_session_LIBS mimic::capture)
+set(fuzz_trace_LIBS mimic::avatar)
+set(fuzz_gltf_LIBS mimic::avatar)
+foreach(name IN LISTS MIMIC_FUZZ_TARGETS)
+  add_executable(${name} ${name}.cpp fuzz_support.cpp)
+  target_link_libraries(${name} PRIVATE ${${name}_LIBS})
+  target_link_options(${name} PRIVATE -fsanitize=fuzzer)
+endforeach()
+add_custom_target(mimic_fuzzers DEPENDS ${MIMIC_FUZZ_TARGETS})
