@@ -5,6 +5,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
@@ -75,6 +76,8 @@ core::Result<std::unique_ptr<SessionSource>> SessionSource::open(const std::stri
     if (!s->entries_.empty() && e.seq <= s->entries_.back().seq)
       return core::fail(where + "seq " + std::to_string(e.seq) + " does not increase (previous " +
                         std::to_string(s->entries_.back().seq) + ")");
+    if (e.bytes > std::numeric_limits<int64_t>::max() - end)  // would overflow the end offset
+      return core::fail(where + "frame of " + std::to_string(e.bytes) + " bytes is too large");
     end = e.offset + e.bytes;
     s->entries_.push_back(e);
   }

@@ -39,8 +39,10 @@ using Setter = std::function<std::string(const toml::node&, Config&)>;
 template <class Section>
 Setter intKey(Section Config::*section, int Section::*field, int lo, int hi) {
   return [=](const toml::node& node, Config& config) -> std::string {
-    auto v = node.value<int64_t>();
-    if (!node.is_integer() || !v || *v < lo || *v > hi)
+    // Only an integer node is read as one: toml++ converts a float with a plain cast, undefined
+    // for a value like 6e52 (found by fuzz/fuzz_config).
+    const auto v = node.is_integer() ? node.value<int64_t>() : std::nullopt;
+    if (!v || *v < lo || *v > hi)
       return "expected an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) +
              "], got " + describe(node);
     (config.*section).*field = static_cast<int>(*v);

@@ -196,6 +196,39 @@ std::string errorOf(const json& doc, const std::vector<uint8_t>& bin) {
   return r ? std::string("(decoded)") : r.error().message;
 }
 
+// Found by fuzz/fuzz_gltf: a stream whose byteStride was missing (0) reached
+// meshopt_decodeVertexBuffer, whose assertion aborted the process. Parameters libmeshoptimizer
+// asserts on, absurd sizes and members of the wrong type are now refused with a message.
+TEST(MeshoptDecode, StreamParametersTheLibraryAssertsOnAreRefused) {
+  auto withStream = [](int view, const char* key, const json& value) {
+    Synthetic s = makeSynthetic();
+    json& ext = s.doc["bufferViews"][view]["extensions"][kExt];
+    if (value.is_null())
+      ext.erase(key);
+    else
+      ext[key] = value;
+    return errorOf(s.doc, s.bin);
+  };
+  const std::string x = "x.glb: " + kExt + " ";
+  EXPECT_EQ(withStream(0, "byteStride", nullptr),
+            x + "ATTRIBUTES byteStride 0 is not a multiple of 4 in 4..256");
+  EXPECT_EQ(withStream(0, "byteStride", 260),
+            x + "ATTRIBUTES byteStride 260 is not a multiple of 4 in 4..256");
+  EXPECT_EQ(withStream(0, "byteStride", 6),
+            x + "ATTRIBUTES byteStride 6 is not a multiple of 4 in 4..256");
+  EXPECT_EQ(withStream(1, "byteStride", 3), x + "TRIANGLES byteStride 3 is not 2 or 4");
+  EXPECT_EQ(withStream(1, "count", 4), x + "TRIANGLES count 4 is not a multiple of 3");
+  EXPECT_EQ(withStream(2, "byteStride", 8), x + "INDICES byteStride 8 is not 2 or 4");
+  EXPECT_EQ(withStream(3, "byteStride", 12), x + "OCTAHEDRAL byteStride 12 is not 4 or 8");
+  EXPECT_EQ(withStream(1, "filter", "OCTAHEDRAL"), x + "TRIANGLES stream with filter OCTAHEDRAL");
+  // 2^40 vertices of 8 bytes: refused before allocating 8 TiB.
+  EXPECT_EQ(withStream(0, "count", uint64_t{1} << 40),
+            x + "stream of 1099511627776 x 8 bytes is larger than 64 MiB");
+  const std::string wrongType = withStream(0, "count", "many");
+  EXPECT_EQ(wrongType.substr(0, (x + "malformed glTF JSON (").size()),
+            "x.glb: EXT_meshopt_compression: malformed glTF JSON (");
+}
+
 TEST(MeshoptDecode, CorruptStreamIsRefusedWithTheLibrarysCode) {
   Synthetic s = makeSynthetic();
   json& ext = s.doc["bufferViews"][0]["extensions"][kExt];

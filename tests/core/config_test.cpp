@@ -44,6 +44,16 @@ TEST(Config, OutOfRangeNamesTheRange) {
             "mimic.toml:2: camera.fps: expected an integer in [1, 240], got 1000");
 }
 
+// Found by fuzz/fuzz_config: a float too large for an integer was converted before the type
+// check (undefined behaviour, a UBSan report); it is now a plain type error.
+TEST(Config, HugeFloatForAnIntegerKeyIsATypeError) {
+  const std::string prefix = "mimic.toml:2: camera.width: expected an integer in [16, 8192], got ";
+  for (const char* value : {"6.45556e+52", "-1e300", "640.0", "inf", "nan"}) {
+    const std::string error = errorOf(std::string("[camera]\nwidth = ") + value + "\n");
+    EXPECT_EQ(error.substr(0, prefix.size()), prefix) << value;
+  }
+}
+
 TEST(Config, EnumValueListsTheChoices) {
   EXPECT_EQ(errorOf("[camera]\nformat = \"h264\"\n"),
             "mimic.toml:2: camera.format: expected one of \"auto\", \"yuyv\", \"mjpeg\", got "

@@ -65,8 +65,40 @@ bool glbUsesMeshopt(const std::vector<uint8_t>& glb) {
   return split->jsonText.find("EXT_meshopt_compression") != std::string::npos;
 }
 
-core::Result<std::vector<uint8_t>> decodeMeshoptGlb(const std::vector<uint8_t>& glb,
-                                                    const std::string& path) {
+namespace {
+
+// The largest stream decoded (count x byteStride): a few-KB file cannot ask for gigabytes.
+constexpr size_t kMaxDecodedBytes = size_t{64} << 20;
+
+// What is wrong with a stream's parameters for libmeshoptimizer (which asserts on them), or "".
+// The limits are the extension's: ATTRIBUTES strides are multiples of 4 up to 256, index
+// strides 2 or 4, triangle lists hold whole triangles, each filter has its strides.
+std::string badStream(const std::string& mode, const std::string& filter, size_t stride,
+                      size_t count) {
+  if (filter != "NONE" && filter != "OCTAHEDRAL" && filter != "QUATERNION" && filter != "EXPONENTIAL")
+    return "filter " + filter + " is not supported";
+  const std::string s = std::to_string(stride);
+  if (mode == "ATTRIBUTES") {
+    if (stride == 0 || stride > 256 || stride % 4 != 0)
+      return "ATTRIBUTES byteStride " + s + " is not a multiple of 4 in 4..256";
+    if (filter == "OCTAHEDRAL" && stride != 4 && stride != 8)
+      return "OCTAHEDRAL byteStride " + s + " is not 4 or 8";
+    if (filter == "QUATERNION" && stride != 8) return "QUATERNION byteStride " + s + " is not 8";
+  } else if (mode == "TRIANGLES" || mode == "INDICES") {
+    if (stride != 2 && stride != 4) return mode + " byteStride " + s + " is not 2 or 4";
+    if (mode == "TRIANGLES" && count % 3 != 0)
+      return "TRIANGLES count " + std::to_string(count) + " is not a multiple of 3";
+    if (filter != "NONE") return mode + " stream with filter " + filter;
+  } else {
+    return "mode " + mode + " is not supported";
+  }
+  if (count > kMaxDecodedBytes / stride)
+    return "stream of " + std::to_string(count) + " x " + s + " bytes is larger than " +
+           std::to_string(kMaxDecodedBytes >> 20) + " MiB";
+  return {};
+}
+
+core::Result<std::vector<uint8_t>> decode(const std::vector<uint8_t>& glb, const std::string& path) {
   auto split = splitGlb(glb, path);
   if (!split) return std::unexpected(split.error());
   json doc = json::parse(split->jsonText, nullptr, false);
@@ -96,6 +128,8 @@ core::Result<std::vector<uint8_t>> decodeMeshoptGlb(const std::vector<uint8_t>& 
     const std::string filter = e.value("filter", std::string("NONE"));
     if (offset > chunkSize || length > chunkSize - offset)
       return core::fail(path + ": " + kExt + " stream lies outside the binary chunk");
+    if (const std::string bad = badStream(mode, filter, stride, count); !bad.empty())
+      return core::fail(path + ": " + kExt + " " + bad);
     std::vector<uint8_t> out(count * stride);
     const uint8_t* src = bin.data() + offset;
     int rc = 0;
@@ -104,15 +138,10 @@ core::Result<std::vector<uint8_t>> decodeMeshoptGlb(const std::vector<uint8_t>& 
       if (rc == 0 && filter == "OCTAHEDRAL") meshopt_decodeFilterOct(out.data(), count, stride);
       if (rc == 0 && filter == "QUATERNION") meshopt_decodeFilterQuat(out.data(), count, stride);
       if (rc == 0 && filter == "EXPONENTIAL") meshopt_decodeFilterExp(out.data(), count, stride);
-      if (filter != "NONE" && filter != "OCTAHEDRAL" && filter != "QUATERNION" &&
-          filter != "EXPONENTIAL")
-        return core::fail(path + ": " + kExt + " filter " + filter + " is not supported");
     } else if (mode == "TRIANGLES") {
       rc = meshopt_decodeIndexBuffer(out.data(), count, stride, src, length);
-    } else if (mode == "INDICES") {
-      rc = meshopt_decodeIndexSequence(out.data(), count, stride, src, length);
     } else {
-      return core::fail(path + ": " + kExt + " mode " + mode + " is not supported");
+      rc = meshopt_decodeIndexSequence(out.data(), count, stride, src, length);
     }
     if (rc != 0)
       return core::fail(path + ": " + kExt + " stream is corrupt (meshoptimizer error " +
@@ -163,6 +192,17 @@ core::Result<std::vector<uint8_t>> decodeMeshoptGlb(const std::vector<uint8_t>& 
   writeU32(result, kChunkBin);
   result.insert(result.end(), bin.begin(), bin.end());
   return result;
+}
+
+}  // namespace
+
+core::Result<std::vector<uint8_t>> decodeMeshoptGlb(const std::vector<uint8_t>& glb,
+                                                    const std::string& path) {
+  try {
+    return decode(glb, path);
+  } catch (const json::exception& e) {  // a member of the wrong type, e.g. "count": "many"
+    return core::fail(path + ": EXT_meshopt_compression: malformed glTF JSON (" + e.what() + ")");
+  }
 }
 
 }  // namespace mimic::avatar
