@@ -45,7 +45,9 @@ TEST(Config, OutOfRangeNamesTheRange) {
 }
 
 // Found by fuzz/fuzz_config: a float too large for an integer was converted before the type
-// check (undefined behaviour, a UBSan report); it is now a plain type error.
+// check (undefined behaviour, a UBSan report); it is now a plain type error. The conversion
+// itself is only seen by clang's UBSan (gcc's -fsanitize=undefined leaves float-cast-overflow
+// out): the crashing input is also in fuzz/corpus/fuzz_config/, which every fuzz run replays.
 TEST(Config, HugeFloatForAnIntegerKeyIsATypeError) {
   const std::string prefix = "mimic.toml:2: camera.width: expected an integer in [16, 8192], got ";
   for (const char* value : {"6.45556e+52", "-1e300", "640.0", "inf", "nan"}) {
