@@ -8,6 +8,7 @@
 #include <limits>
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
+#include <utility>
 
 #include "core/atomic_file.h"
 #include "core/clock.h"
@@ -27,6 +28,24 @@ bool parseEntry(const std::string& line, SessionFrameEntry& e) {
     return false;
   e = {v[0], v[1], v[2], v[3], v[4]};
   return true;
+}
+
+// The size a JPEG's frame header (SOFn) declares, read before decoding: OpenCV would allocate
+// it (a 8-byte edit can ask for gigabytes) or throw past its own limit. {0, 0} when not found.
+constexpr int kMaxFrameSide = 8192;  // the largest camera.width/height mimic.toml accepts
+std::pair<int, int> jpegFrameSize(const std::vector<uint8_t>& j) {
+  size_t at = 2;  // after SOI
+  while (at + 4 <= j.size() && j[at] == 0xFF) {
+    const uint8_t marker = j[at + 1];
+    const size_t length = (size_t{j[at + 2]} << 8) | j[at + 3];
+    const bool sof = marker >= 0xC0 && marker <= 0xCF && marker != 0xC4 && marker != 0xC8 &&
+                     marker != 0xCC;
+    if (sof && at + 9 <= j.size())
+      return {(j[at + 7] << 8) | j[at + 8], (j[at + 5] << 8) | j[at + 6]};  // width, height
+    if (marker == 0xDA || length < 2) break;  // start of scan: no frame header before it
+    at += 2 + length;
+  }
+  return {0, 0};
 }
 
 }  // namespace
@@ -145,12 +164,26 @@ core::Result<std::optional<Frame>> SessionSource::next() {
   // A JPEG starts with SOI (FF D8); imdecode would also "decode" some truncated images.
   const bool looksJpeg = read && jpeg_.size() >= 4 && jpeg_[0] == 0xFF && jpeg_[1] == 0xD8 &&
                          jpeg_[jpeg_.size() - 2] == 0xFF && jpeg_[jpeg_.size() - 1] == 0xD9;
-  if (looksJpeg) frame.bgr = cv::imdecode(jpeg_, cv::IMREAD_COLOR);
+  const std::string which = framesPath + ": frame " + std::to_string(next_) + " (seq " +
+                            std::to_string(e.seq) + ", bytes " + std::to_string(e.offset) + ".." +
+                            std::to_string(e.offset + e.bytes) + ")";
+  if (looksJpeg) {
+    const auto [w, h] = jpegFrameSize(jpeg_);
+    if (w > kMaxFrameSide || h > kMaxFrameSide) {
+      finished_ = true;
+      return core::fail(which + " is a " + std::to_string(w) + "x" + std::to_string(h) +
+                        " JPEG, larger than " + std::to_string(kMaxFrameSide) + "x" +
+                        std::to_string(kMaxFrameSide));
+    }
+    try {
+      frame.bgr = cv::imdecode(jpeg_, cv::IMREAD_COLOR);
+    } catch (const cv::Exception&) {  // e.g. a header OpenCV refuses; reported below
+      frame.bgr.release();
+    }
+  }
   if (frame.bgr.empty() || frame.bgr.type() != CV_8UC3) {
     finished_ = true;
-    return core::fail(framesPath + ": frame " + std::to_string(next_) + " (seq " +
-                      std::to_string(e.seq) + ", bytes " + std::to_string(e.offset) + ".." +
-                      std::to_string(e.offset + e.bytes) + ") is not a decodable JPEG");
+    return core::fail(which + " is not a decodable JPEG");
   }
   frame.seq = e.seq;
   frame.timestampUs = e.captureUs;

@@ -225,8 +225,8 @@ TEST(MeshoptDecode, StreamParametersTheLibraryAssertsOnAreRefused) {
   EXPECT_EQ(withStream(0, "count", uint64_t{1} << 40),
             x + "stream of 1099511627776 x 8 bytes is larger than 64 MiB");
   const std::string wrongType = withStream(0, "count", "many");
-  EXPECT_EQ(wrongType.substr(0, (x + "malformed glTF JSON (").size()),
-            "x.glb: EXT_meshopt_compression: malformed glTF JSON (");
+  const std::string malformed = "x.glb: EXT_meshopt_compression: malformed glTF JSON (";
+  EXPECT_EQ(wrongType.substr(0, malformed.size()), malformed);
 }
 
 TEST(MeshoptDecode, CorruptStreamIsRefusedWithTheLibrarysCode) {
