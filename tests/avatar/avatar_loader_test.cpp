@@ -117,6 +117,16 @@ TEST(AvatarLoader, MissingFileNamesIt) {
   EXPECT_EQ(m.error().message, "/nonexistent/head.glb: cannot open the file");
 }
 
+// Found by fuzz/fuzz_gltf: a GLB on which tinygltf throws std::out_of_range (vector::at)
+// terminated the program; the loader now reports it as an unloadable file.
+TEST(AvatarLoader, FileOnWhichTinygltfThrowsIsRefused) {
+  const std::string path = std::string(MIMIC_SOURCE_DIR) + "/tests/fixtures/gltf_tinygltf_out_of_range.glb";
+  auto m = loadGltf(path);
+  ASSERT_FALSE(m);
+  const std::string expected = path + ": not a loadable glTF file: ";
+  EXPECT_EQ(m.error().message.substr(0, expected.size()), expected) << m.error().message;
+}
+
 TEST(AvatarLoader, TruncatedFileIsRefusedNamingIt) {
   std::ifstream in(kShared + "rpm_brunette_arkit.glb", std::ios::binary);
   std::vector<char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());

@@ -306,6 +306,7 @@ core::Result<AvatarModel> loadGltf(const std::string& path) {
   std::string err, warn;
   bool ok = false;
   const bool binary = bytes.size() >= 4 && std::memcmp(bytes.data(), "glTF", 4) == 0;
+  try {  // tinygltf throws on some malformed files (e.g. std::out_of_range, found by fuzz_gltf)
   if (binary) {
     if (glbUsesMeshopt(bytes)) {
       auto decoded = decodeMeshoptGlb(bytes, path);
@@ -318,6 +319,10 @@ core::Result<AvatarModel> loadGltf(const std::string& path) {
                                    static_cast<unsigned>(bytes.size()), base);
   } else {
     ok = gltf.LoadASCIIFromFile(&m, &err, &warn, path);
+  }
+  } catch (const std::exception& e) {
+    ok = false;
+    err = e.what();
   }
   if (!ok) {
     while (!err.empty() && (err.back() == '\n' || err.back() == ' ')) err.pop_back();
