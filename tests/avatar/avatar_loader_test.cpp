@@ -127,6 +127,18 @@ TEST(AvatarLoader, FileOnWhichTinygltfThrowsIsRefused) {
   EXPECT_EQ(m.error().message.substr(0, expected.size()), expected) << m.error().message;
 }
 
+// Found by fuzz/fuzz_gltf: float index data was cast to uint32 (undefined behaviour for
+// -1.3e20); an index accessor must hold unsigned integers.
+TEST(AvatarLoader, FloatIndicesAreRefused) {
+  const std::string path = std::string(MIMIC_SOURCE_DIR) + "/tests/fixtures/gltf_float_indices.glb";
+  auto m = loadGltf(path);
+  ASSERT_FALSE(m);
+  EXPECT_NE(m.error().message.find(": index accessor 2 has component type 5126 (expected unsigned "
+                                   "byte, short or int)"),
+            std::string::npos)
+      << m.error().message;
+}
+
 TEST(AvatarLoader, TruncatedFileIsRefusedNamingIt) {
   std::ifstream in(kShared + "rpm_brunette_arkit.glb", std::ios::binary);
   std::vector<char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());

@@ -121,6 +121,14 @@ class Reader {
     if (index < 0 || index >= static_cast<int>(m_.accessors.size()))
       return core::fail(path_ + ": index accessor " + std::to_string(index) + " does not exist");
     const auto& a = m_.accessors[index];
+    // glTF indices are unsigned integers; a float one cast to uint32 was undefined behaviour
+    // (found by fuzz_gltf).
+    if (a.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE &&
+        a.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
+        a.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT)
+      return core::fail(path_ + ": index accessor " + std::to_string(index) +
+                        " has component type " + std::to_string(a.componentType) +
+                        " (expected unsigned byte, short or int)");
     const int cb = componentBytes(a.componentType);
     auto view = span(a.bufferView, a.byteOffset, a.count, cb);
     if (!view) return std::unexpected(view.error());
