@@ -121,6 +121,14 @@ class Reader {
     if (index < 0 || index >= static_cast<int>(m_.accessors.size()))
       return core::fail(path_ + ": index accessor " + std::to_string(index) + " does not exist");
     const auto& a = m_.accessors[index];
+    // glTF indices are unsigned integers; a float one cast to uint32 was undefined behaviour
+    // (found by fuzz_gltf).
+    if (a.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE &&
+        a.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
+        a.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT)
+      return core::fail(path_ + ": index accessor " + std::to_string(index) +
+                        " has component type " + std::to_string(a.componentType) +
+                        " (expected unsigned byte, short or int)");
     const int cb = componentBytes(a.componentType);
     auto view = span(a.bufferView, a.byteOffset, a.count, cb);
     if (!view) return std::unexpected(view.error());
@@ -306,6 +314,7 @@ core::Result<AvatarModel> loadGltf(const std::string& path) {
   std::string err, warn;
   bool ok = false;
   const bool binary = bytes.size() >= 4 && std::memcmp(bytes.data(), "glTF", 4) == 0;
+  try {  // tinygltf throws on some malformed files (e.g. std::out_of_range, found by fuzz_gltf)
   if (binary) {
     if (glbUsesMeshopt(bytes)) {
       auto decoded = decodeMeshoptGlb(bytes, path);
@@ -318,6 +327,10 @@ core::Result<AvatarModel> loadGltf(const std::string& path) {
                                    static_cast<unsigned>(bytes.size()), base);
   } else {
     ok = gltf.LoadASCIIFromFile(&m, &err, &warn, path);
+  }
+  } catch (const std::exception& e) {
+    ok = false;
+    err = e.what();
   }
   if (!ok) {
     while (!err.empty() && (err.back() == '\n' || err.back() == ' ')) err.pop_back();
