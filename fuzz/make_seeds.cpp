@@ -15,32 +15,13 @@
 #include <string>
 #include <vector>
 
+#include "../tests/avatar/glb_builder.h"
+
 using nlohmann::json;
+using mimic::testing::makeGlb;
+using mimic::testing::putU32;
 
 namespace {
-
-void putU32(std::vector<uint8_t>& b, uint32_t v) {
-  uint8_t bytes[4];
-  std::memcpy(bytes, &v, 4);
-  b.insert(b.end(), bytes, bytes + 4);
-}
-
-std::vector<uint8_t> makeGlb(const json& doc, std::vector<uint8_t> bin) {
-  std::string text = doc.dump();
-  while (text.size() % 4) text.push_back(' ');
-  while (bin.size() % 4) bin.push_back(0);
-  std::vector<uint8_t> out;
-  putU32(out, 0x46546C67);
-  putU32(out, 2);
-  putU32(out, static_cast<uint32_t>(28 + text.size() + bin.size()));
-  putU32(out, static_cast<uint32_t>(text.size()));
-  putU32(out, 0x4E4F534A);
-  out.insert(out.end(), text.begin(), text.end());
-  putU32(out, static_cast<uint32_t>(bin.size()));
-  putU32(out, 0x004E4942);
-  out.insert(out.end(), bin.begin(), bin.end());
-  return out;
-}
 
 void write(const std::string& path, const void* data, size_t size) {
   std::ofstream(path, std::ios::binary).write(static_cast<const char*>(data), static_cast<std::streamsize>(size));

@@ -12,39 +12,20 @@
 #include <nlohmann/json.hpp>
 
 #include "avatar/model/meshopt_decode.h"
+#include "glb_builder.h"
 
 namespace mimic::avatar {
 namespace {
 
 using nlohmann::json;
+using mimic::testing::makeGlb;
+using mimic::testing::putU32;
 const std::string kExt = "EXT_meshopt_compression";
 
-void putU32(std::vector<uint8_t>& b, uint32_t v) {
-  uint8_t bytes[4];
-  std::memcpy(bytes, &v, 4);
-  b.insert(b.end(), bytes, bytes + 4);
-}
 uint32_t getU32(const std::vector<uint8_t>& b, size_t at) {
   uint32_t v;
   std::memcpy(&v, b.data() + at, 4);
   return v;
-}
-
-std::vector<uint8_t> makeGlb(const json& doc, std::vector<uint8_t> bin) {
-  std::string text = doc.dump();
-  while (text.size() % 4) text.push_back(' ');
-  while (bin.size() % 4) bin.push_back(0);
-  std::vector<uint8_t> out;
-  putU32(out, 0x46546C67);
-  putU32(out, 2);
-  putU32(out, static_cast<uint32_t>(28 + text.size() + bin.size()));
-  putU32(out, static_cast<uint32_t>(text.size()));
-  putU32(out, 0x4E4F534A);
-  out.insert(out.end(), text.begin(), text.end());
-  putU32(out, static_cast<uint32_t>(bin.size()));
-  putU32(out, 0x004E4942);
-  out.insert(out.end(), bin.begin(), bin.end());
-  return out;
 }
 
 struct Parsed {
