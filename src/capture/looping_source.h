@@ -33,8 +33,6 @@ class LoopingSource final : public FrameSource {
   double nominalFps() const override { return fps_; }
   int64_t expectedFrameCount() const override;
 
-  int passesStarted() const { return pass_ + 1; }  // capture thread only
-
  private:
   LoopingSource(Factory factory, int passes, std::unique_ptr<FrameSource> first);
 
