@@ -64,6 +64,9 @@ void printSummary(const char* mode, const PipelineSummary& s, const RunOptions& 
   if (!o.person.empty())
     std::fprintf(stderr, "%s: %lld frames read on the manifold\n", mode,
                  static_cast<long long>(s.framesRead));
+  if (s.framesUnanalysed > 0)
+    std::fprintf(stderr, "%s: %lld frames have no recorded analysis (the live run dropped them) "
+                 "and were skipped\n", mode, static_cast<long long>(s.framesUnanalysed));
   if (!o.out.empty()) std::fprintf(stderr, "%s: wrote video %s\n", mode, o.out.c_str());
   if (!o.trace.empty()) std::fprintf(stderr, "%s: wrote trace %s\n", mode, o.trace.c_str());
   if (s.stats) {
@@ -72,6 +75,39 @@ void printSummary(const char* mode, const PipelineSummary& s, const RunOptions& 
     if (const std::string line = s.stats->driftLine(); !line.empty())
       std::fprintf(stderr, "%s: %s\n", mode, line.c_str());
   }
+}
+
+// The tracker for `o` (the AAM with a 2.5D person model unless --tracker dlib); nullopt when it
+// cannot be made (the error is reported).
+std::optional<std::unique_ptr<analysis::FitTracker>> makeTracker(
+    const char* mode, const core::Config& config, const RunOptions& o,
+    const std::shared_ptr<const analysis::PersonModel>& person, CommandContext& context) {
+  if (o.tracker == "aam" && !person) {
+    context.fail("--tracker aam needs a person model (--person m.model)", 2);
+    return std::nullopt;
+  }
+  analysis::FitTrackerOptions trackerOptions;
+  // The AAM tracks when the person model can (a 2.5D shape model), unless dlib is asked for.
+  trackerOptions.useAam = o.tracker != "dlib" && person && person->hasShapeModel();
+  if (o.tracker == "aam" && !person->hasShapeModel()) {
+    context.fail(o.person + ": person model has no 2.5D shape model (calibrated by an older "
+                 "mimic or with --tracker dlib): calibrate again to track with the AAM");
+    return std::nullopt;
+  }
+  if (person && !person->hasShapeModel() && o.tracker.empty())
+    spdlog::warn("{}: no 2.5D shape model in this person model (calibrate again to track with "
+                 "the AAM); tracking with dlib",
+                 o.person);
+  auto tracker = analysis::FitTracker::create(config.tracker, person, trackerOptions);
+  if (!tracker) {
+    context.fail(tracker.error().message);
+    return std::nullopt;
+  }
+  std::fprintf(stderr, "%s: tracker: %s\n", mode,
+               (*tracker)->source() == analysis::FitSource::kAam
+                   ? "2.5D AAM fitter (dlib re-initialises)"
+                   : "dlib shape predictor");
+  return std::move(*tracker);
 }
 
 }  // namespace
@@ -89,26 +125,34 @@ void run(const char* mode, capture::FrameSource& source, const core::Config& con
     if (!created) return context.fail(o.person + ": " + created.error().message);
     reader.emplace(std::move(*created));
   }
-  if (o.tracker == "aam" && !person)
-    return context.fail("--tracker aam needs a person model (--person m.model)", 2);
-  analysis::FitTrackerOptions trackerOptions;
-  // The AAM tracks when the person model can (a 2.5D shape model), unless dlib is asked for.
-  trackerOptions.useAam = o.tracker != "dlib" && person && person->hasShapeModel();
-  if (o.tracker == "aam" && !person->hasShapeModel())
-    return context.fail(o.person + ": person model has no 2.5D shape model (calibrated by an "
-                        "older mimic or with --tracker dlib): calibrate again to track with "
-                        "the AAM");
-  if (person && !person->hasShapeModel() && o.tracker.empty())
-    spdlog::warn("{}: no 2.5D shape model in this person model (calibrate again to track with "
-                 "the AAM); tracking with dlib",
-                 o.person);
-  auto tracker = analysis::FitTracker::create(config.tracker, person, trackerOptions);
-  if (!tracker) return context.fail(tracker.error().message);
-  std::fprintf(stderr, "%s: tracker: %s\n", mode,
-               (*tracker)->source() == analysis::FitSource::kAam
-                   ? "2.5D AAM fitter (dlib re-initialises)"
-                   : "dlib shape predictor");
   PipelineOptions options;
+  std::unique_ptr<analysis::FitTracker> tracker;
+  if (o.recorded) {
+    // The session's own analysis: no tracker; the reading needs the recorded appearance.
+    const RecordedAnalysis& rec = *o.recorded;
+    if (reader && rec.okFrames() > 0) {
+      const int modes = static_cast<int>(reader->model().aam.appearance.numModes());
+      if (rec.appearanceSize() == 0)
+        return context.fail(rec.path() + ": the recorded analysis has no appearance vectors "
+                            "(recorded without --person): replay with --analysis rerun to read "
+                            "expressions with " + o.person);
+      if (rec.appearanceSize() != modes)
+        return context.fail(rec.path() + ": the recorded appearance vectors have " +
+                            std::to_string(rec.appearanceSize()) + " values, but " + o.person +
+                            " has " + std::to_string(modes) +
+                            " (recorded with another person model): replay with --analysis rerun");
+    }
+    std::fprintf(stderr, "%s: analysis: recorded (%s: %zu frames, %lld tracked)\n", mode,
+                 rec.path().c_str(), rec.size(), static_cast<long long>(rec.okFrames()));
+    if (rec.tornBytes() > 0)
+      spdlog::warn("{}: ignored a torn last line ({} bytes; the recorder was killed?)", rec.path(),
+                   rec.tornBytes());
+    options.recorded = o.recorded.get();
+  } else {
+    auto created = makeTracker(mode, config, o, person, context);
+    if (!created) return;
+    tracker = std::move(*created);
+  }
   options.reader = reader ? &*reader : nullptr;
   options.readLayout = readLayout;
   options.viewSize = {o.viewSize.at(0), o.viewSize.at(1)};
@@ -129,7 +173,7 @@ void run(const char* mode, capture::FrameSource& source, const core::Config& con
     if (auto ready = o.beforeStart(); !ready) return context.fail(ready.error().message);
   }
   installInterruptHandlers();
-  auto summary = runPipeline(source, **tracker, config, options);
+  auto summary = runPipeline(source, tracker.get(), config, options);
   if (!summary) return context.fail(summary.error().message);
   printSummary(mode, *summary, o);
   if (summary->sourceError) context.fail(summary->sourceError->message);
@@ -148,6 +192,23 @@ void replayFile(const char* mode, const std::string& video, const RunOptions& o,
   if (pace == "auto") pace = o.headless ? "fast" : "realtime";
   const capture::Pacing pacing = pace == "fast" ? capture::Pacing::kFast : capture::Pacing::kRealtime;
   const bool session = capture::SessionSource::isSession(video);  // a `mimic record` folder
+  RunOptions opts = o;
+  if (o.analysis == "recorded") {
+    if (!session)
+      return context.fail("--analysis recorded needs a session folder from `mimic record` (it "
+                          "replays the session's " + std::string(capture::kSessionTrace) +
+                          "); " + video + " is not one", 2);
+    if (o.loop > 1)
+      return context.fail("--analysis recorded plays a session once: drop --loop, or re-run the "
+                          "analysis (--analysis rerun)", 2);
+    if (!o.tracker.empty())
+      return context.fail("--tracker does nothing with --analysis recorded (no frame is tracked)",
+                          2);
+    auto recorded = RecordedAnalysis::load(
+        (std::filesystem::path(video) / capture::kSessionTrace).string());
+    if (!recorded) return context.fail(recorded.error().message);
+    opts.recorded = std::make_shared<const RecordedAnalysis>(std::move(*recorded));
+  }
   bool noted = false;
   // Each pass of --loop opens the recording afresh.
   auto open = [&]() -> core::Result<std::unique_ptr<capture::FrameSource>> {
@@ -178,7 +239,7 @@ void replayFile(const char* mode, const std::string& video, const RunOptions& o,
   }
   auto source = open();
   if (!source) return context.fail(source.error().message);
-  run(mode, **source, *config, o, /*live=*/false, context, readLayout);
+  run(mode, **source, *config, opts, /*live=*/false, context, readLayout);
 }
 
 }  // namespace
@@ -233,6 +294,12 @@ void registerReplayCommands(CLI::App& app, CommandContext& context) {
                     "realtime (recorded frame rate) or fast (as fast as possible); default: "
                     "config pipeline.pacing, auto = realtime in a window, fast headless")
         ->check(CLI::IsMember({"realtime", "fast"}));
+    cmd->add_option("--analysis", o->analysis,
+                    "For a session folder: rerun (the default: track and fit the recorded frames "
+                    "again) or recorded (use the analysis the session recorded, its trace.jsonl: "
+                    "the live run's landmarks, pose and appearance, no tracking; frames the live "
+                    "run dropped are skipped)")
+        ->check(CLI::IsMember({"rerun", "recorded"}));
     cmd->add_option("--loop", o->loop,
                     "Play the recording this many times in a row (a soak run; reports every "
                     "minute unless --report-every says otherwise)")

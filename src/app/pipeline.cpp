@@ -84,9 +84,11 @@ void installInterruptHandlers() {
 }
 
 core::Result<PipelineSummary> runPipeline(capture::FrameSource& source,
-                                          analysis::FitTracker& tracker,
+                                          analysis::FitTracker* tracker,
                                           const core::Config& config,
                                           const PipelineOptions& options) {
+  if (!tracker && !options.recorded)
+    return core::fail("runPipeline: no tracker and no recorded analysis");
   gInterrupt.store(false);
   PipelineSummary summary;
   std::optional<TraceWriter> trace;
@@ -162,18 +164,29 @@ core::Result<PipelineSummary> runPipeline(capture::FrameSource& source,
   });
 
   std::atomic<bool> trackerEnabled{true};  // the 't' shortcut
+  std::atomic<int64_t> framesUnanalysed{0};  // recorded analysis: frames it has no line for
   std::thread analysisThread([&] {
     while (auto item = captured->pop()) {
       const int64_t t0 = core::monotonicNowUs();
       AnalysedFrame out;
-      if (trackerEnabled.load(std::memory_order_relaxed)) {
-        out.face = tracker.track(item->frame->bgr, item->frame->seq, item->frame->timestampUs);
-      } else {
+      const analysis::FaceFit* recorded = nullptr;
+      if (options.recorded) {
+        recorded = options.recorded->find(item->frame->seq);
+        if (!recorded) {  // the live run never analysed this frame
+          ++framesUnanalysed;
+          continue;
+        }
+      }
+      if (!trackerEnabled.load(std::memory_order_relaxed)) {
         out.face.seq = item->frame->seq;
         out.face.timestampUs = item->frame->timestampUs;
+      } else if (recorded) {
+        out.face = *recorded;
+      } else {
+        out.face = tracker->track(item->frame->bgr, item->frame->seq, item->frame->timestampUs);
       }
       out.timings = item->timings;
-      out.timings.set("track", core::monotonicNowUs() - t0);
+      out.timings.set(recorded ? "recorded" : "track", core::monotonicNowUs() - t0);
       if (options.reader && out.face.ok() &&
           out.face.appearance.size() == options.reader->model().aam.appearance.numModes()) {
         const int64_t t1 = core::monotonicNowUs();
@@ -283,6 +296,7 @@ core::Result<PipelineSummary> runPipeline(capture::FrameSource& source,
 
   summary.framesCaptured = framesCaptured.load();
   summary.framesDropped = static_cast<int64_t>(captured->dropped() + analysed->dropped());
+  summary.framesUnanalysed = framesUnanalysed.load();
   summary.seconds = (core::monotonicNowUs() - startUs) / 1e6;
   summary.sourceError = sourceError;
   stats->finish(core::monotonicNowUs());

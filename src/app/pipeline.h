@@ -22,8 +22,9 @@
 #include <string>
 
 #include "analysis/fitting/fit_tracker.h"
-#include "app/run_stats.h"
 #include "analysis/person_model/expression_reader.h"
+#include "app/recorded_analysis.h"
+#include "app/run_stats.h"
 #include "capture/frame_source.h"
 #include "core/config.h"
 #include "core/error.h"
@@ -54,6 +55,11 @@ struct PipelineOptions {
   // Soak reports: every this many microseconds of run, log a window of latency, frame times and
   // resident memory (RunStats); 0 = none.
   int64_t reportEveryUs = 0;
+  // A session's recorded analysis (replay --analysis recorded): each frame's FaceFit comes from
+  // it instead of the tracker (runPipeline's tracker may then be null); frames it has no line
+  // for (the live run dropped them) are skipped and counted. The reading is still computed from
+  // the recorded appearance when there is a person model.
+  const RecordedAnalysis* recorded = nullptr;
 };
 
 struct PipelineSummary {
@@ -62,6 +68,7 @@ struct PipelineSummary {
   int64_t framesTracked = 0;    // of those, status ok
   int64_t framesRead = 0;       // of those, read on the manifold (person model)
   int64_t framesDropped = 0;    // live only: replaced in a mailbox before being used
+  int64_t framesUnanalysed = 0; // with a recorded analysis: frames it has no line for (skipped)
   double seconds = 0;
   bool interrupted = false;     // Ctrl-C or window closed
   std::optional<core::Error> sourceError;  // the source broke (after the frames it gave)
@@ -69,11 +76,12 @@ struct PipelineSummary {
   std::shared_ptr<const RunStats> stats;
 };
 
+// `tracker` analyses each frame; it may be null only with options.recorded.
 // Runs until the source ends, breaks, or the user interrupts. Returns an error only when the
 // run could not start or an output could not be written; a broken source is reported in the
 // summary, after every frame it delivered was processed and the outputs were completed.
 core::Result<PipelineSummary> runPipeline(capture::FrameSource& source,
-                                          analysis::FitTracker& tracker,
+                                          analysis::FitTracker* tracker,
                                           const core::Config& config,
                                           const PipelineOptions& options);
 

@@ -5,11 +5,13 @@
 
 #include <CLI/CLI.hpp>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "app/command.h"
+#include "app/recorded_analysis.h"
 #include "capture/frame.h"
 #include "capture/frame_source.h"
 #include "core/config.h"
@@ -30,6 +32,8 @@ struct RunOptions {
   std::string drive;    // "", "mimic", "retarget"
   int loop = 1;               // replay: play the recording this many times (soak runs)
   double reportEveryS = 0;    // log a latency/frame-time/RSS window this often (0 = never)
+  std::string analysis;       // replay of a session: "" or "rerun" (track again), "recorded"
+  std::shared_ptr<const RecordedAnalysis> recorded;  // loaded for --analysis recorded
   // record: every captured frame (PipelineOptions::onCaptured) and an append-only trace.
   std::function<core::Result<void>(const capture::Frame&)> onCaptured;
   bool traceAppend = false;

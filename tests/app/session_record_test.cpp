@@ -73,7 +73,7 @@ class SessionRecord : public ::testing::Test {
     options.traceAppend = true;
     capture::SessionWriter* w = &*writer;
     options.onCaptured = [w](const capture::Frame& f) { return w->write(f); };
-    auto summary = runPipeline(**source, **tracker, core::Config{}, options);
+    auto summary = runPipeline(**source, tracker->get(), core::Config{}, options);
     ASSERT_TRUE(summary) << summary.error().message;
     summary_ = *summary;
     ASSERT_TRUE(writer->finish().has_value());
@@ -117,6 +117,31 @@ TEST_F(SessionRecord, ReplayOfTheSessionHasItsFramesAndTimestamps) {
     ok += lines[i]["status"] == "ok";
   }
   EXPECT_GT(ok, 60) << "the face is tracked in the recorded frames";
+}
+
+// --analysis recorded: the replay shows exactly the frames the live run analysed, with the live
+// run's landmarks, status and pose (not a second tracking of the re-encoded frames).
+TEST_F(SessionRecord, ReplayReusingTheRecordedAnalysisShowsWhatTheLiveRunSaw) {
+  const std::string trace = testing::processTmp() + "/session_replay_recorded.jsonl";
+  auto r = runMimic("replay " + dir_ + " --headless --pace fast --analysis recorded --trace " + trace,
+                    "replay_session_recorded");
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const auto live = traceLines(dir_ + "/trace.jsonl");
+  const auto again = traceLines(trace);
+  ASSERT_EQ(again.size(), live.size());
+  for (size_t i = 0; i < live.size(); ++i) {
+    EXPECT_EQ(again[i]["seq"], live[i]["seq"]);
+    EXPECT_EQ(again[i]["ts_us"], live[i]["ts_us"]);
+    EXPECT_EQ(again[i]["status"], live[i]["status"]);
+    EXPECT_EQ(again[i]["landmarks"], live[i]["landmarks"]) << "seq " << live[i]["seq"];
+    EXPECT_EQ(again[i]["pose"], live[i]["pose"]);
+    EXPECT_EQ(again[i]["fit"], live[i]["fit"]);
+  }
+  const int64_t skipped = kVideoFrames - static_cast<int64_t>(live.size());
+  if (skipped > 0)
+    EXPECT_NE(r.err.find("replay: " + std::to_string(skipped) + " frames have no recorded analysis"),
+              std::string::npos)
+        << r.err;
 }
 
 TEST(SessionReplay, KilledRecordingReplaysItsFramesWithAWarning) {
