@@ -27,8 +27,10 @@ if(MIMIC_FUZZ)
                       -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
+# The sanitizer trees keep line tables only (-g1, after the build type's -g): reports name files
+# and lines, and the whole tree compiles a quarter to a third faster than with full -g.
 if(MIMIC_ASAN)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined -g)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined -g1)
   add_link_options(-fsanitize=address,undefined)
 endif()
 # clang 16-18 implement what libstdc++ 12's <expected> needs (P0848) but still announce
@@ -44,7 +46,7 @@ if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   unset(CMAKE_REQUIRED_FLAGS)
 endif()
 if(MIMIC_TSAN)
-  add_compile_options(-fsanitize=thread -g)
+  add_compile_options(-fsanitize=thread -g1)
   add_link_options(-fsanitize=thread)
 endif()
 

@@ -7,6 +7,8 @@
 #include "analysis/person_model/calibration.h"
 #include "analysis/person_model/person_model.h"
 #include "app/calibration_report.h"
+#include "app/direction_labels.h"
+#include "avatar/model/default_head.h"
 #include "app/command.h"
 #include "app/person_dynamics.h"
 #include "avatar/motion/dynamics_params.h"
@@ -128,6 +130,26 @@ void registerCalibrateCommands(CLI::App& app, CommandContext& context) {
                        "%.2fx its reference scales, %d axes with their own scale\n",
                        r.value("base", std::string("?")).c_str(), r.value("transitions", 0),
                        r.value("amplitude_factor", 1.0), r.value("axes_with_own_scale", 0));
+        }
+      }
+      // Direction names (issue 11 item 6): the EMFACS emotion of the default head's pose at
+      // each direction, else the landmark geometry's suggestion.
+      {
+        const avatar::AvatarModel head = avatar::toAvatarModel(avatar::buildDefaultHead());
+        auto readings = readDirections(*model, head);
+        if (!readings) {
+          std::fprintf(stderr, "calibrate: warning: no EMFACS labels (%s); the landmark labels "
+                               "are kept\n", readings.error().message.c_str());
+        } else {
+          const std::vector<std::string> landmarkLabels = model->labels;
+          takeEmfacsLabels(*model, *readings);
+          for (size_t d = 0; d < readings->size(); ++d) {
+            const DirectionReading& r = (*readings)[d];
+            std::fprintf(stderr, "calibrate: d%zu %s (EMFACS: %s %.2f; landmarks: %s)\n", d,
+                         model->labels[d].c_str(), r.emfacs.empty() ? "-" : r.emfacs.c_str(),
+                         r.scores.empty() ? 0.0 : r.scores.front().score,
+                         d < landmarkLabels.size() ? landmarkLabels[d].c_str() : "-");
+          }
         }
       }
       if (auto saved = analysis::savePersonModel(*model, a->out); !saved)

@@ -13,9 +13,8 @@
 
 #include "analysis/person_model/person_model.h"
 #include "app/command.h"
-#include "app/retarget_report.h"
+#include "app/direction_labels.h"
 #include "avatar/model/default_head.h"
-#include "avatar/retarget/emfacs_labels.h"
 
 namespace mimic::app {
 namespace {
@@ -52,23 +51,15 @@ void runLabel(const LabelArgs& args, CommandContext& context) {
   model->labels.resize(static_cast<size_t>(nd));
 
   // The EMFACS reading of each direction's avatar pose on the default head (CMa at its point).
-  std::vector<std::vector<avatar::EmotionScore>> scores(static_cast<size_t>(nd));
-  std::vector<std::vector<float>> poses(static_cast<size_t>(nd));
   const avatar::AvatarModel head = avatar::toAvatarModel(avatar::buildDefaultHead());
-  auto map = defaultHeadRetargetMap(*model);
-  if (!map) spdlog::warn("{}: no EMFACS suggestions: {}", args.model, map.error().message);
-  for (int d = 0; map && d < nd; ++d) {
-    poses[d].assign(head.channels.size(), 0.f);
-    map->atDisk(model->manifold.embedding(0, d), model->manifold.embedding(1, d), poses[d]);
-    scores[d] = avatar::scoreEmotions(head, poses[d]);
-  }
+  auto readings = readDirections(*model, head);
+  if (!readings) spdlog::warn("{}: no EMFACS suggestions: {}", args.model, readings.error().message);
 
   bool changed = false;
-  if (args.emfacs) {
-    for (int d = 0; map && d < nd; ++d) {
-      const std::string s = avatar::emotionLabel(head, poses[d]);
-      if (!s.empty() && s != model->labels[d]) model->labels[d] = s, changed = true;
-    }
+  if (args.emfacs && readings) {
+    const std::vector<std::string> before = model->labels;
+    takeEmfacsLabels(*model, *readings);
+    changed = model->labels != before;
   }
   for (const std::string& a : args.assignments) {
     auto parsed = parseAssignment(a, nd);
@@ -86,17 +77,19 @@ void runLabel(const LabelArgs& args, CommandContext& context) {
         std::atan2(model->manifold.embedding(1, d), model->manifold.embedding(0, d)) * 180 / M_PI;
     std::printf("d%d  %6.1f deg  %-12s", d, angle,
                 model->labels[d].empty() ? "(unlabelled)" : model->labels[d].c_str());
-    if (!scores[d].empty()) {
-      const avatar::EmotionScore& best = scores[d].front();
+    if (readings && !(*readings)[d].scores.empty()) {
+      const std::vector<avatar::EmotionScore>& scores = (*readings)[d].scores;
+      const std::vector<float>& pose = (*readings)[d].pose;
+      const avatar::EmotionScore& best = scores.front();
       std::printf("  EMFACS: %-8s %.2f (next %s %.2f)  ",
                   best.score >= 0.05 ? best.emotion.c_str() : "-", best.score,
-                  scores[d][1].emotion.c_str(), scores[d][1].score);
-      std::vector<size_t> order(poses[d].size());
+                  scores[1].emotion.c_str(), scores[1].score);
+      std::vector<size_t> order(pose.size());
       std::iota(order.begin(), order.end(), 0);
       std::partial_sort(order.begin(), order.begin() + 3, order.end(),
-                        [&](size_t a, size_t b) { return poses[d][a] > poses[d][b]; });
+                        [&](size_t a, size_t b) { return pose[a] > pose[b]; });
       for (int k = 0; k < 3; ++k)
-        std::printf(" %s %.2f", head.channels[order[k]].name.c_str(), poses[d][order[k]]);
+        std::printf(" %s %.2f", head.channels[order[k]].name.c_str(), pose[order[k]]);
     }
     std::printf("\n");
   }

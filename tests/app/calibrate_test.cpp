@@ -13,8 +13,12 @@
 #include "analysis/person_model/person_model.h"
 #include "avatar/motion/dynamics_training.h"
 #include "capture/video_file_source.h"
+#include "analysis/aam/aam_model.h"
+#include "analysis/manifold/expression_labels.h"
 #include "app/command.h"
+#include "app/direction_labels.h"
 #include "app/person_dynamics.h"
+#include "avatar/model/default_head.h"
 #include "run_binary.h"
 
 namespace mimic::app {
@@ -61,6 +65,26 @@ TEST(CalibrateCommandTest, CalibratesAndInspectsARecording) {
   for (std::string line; std::getline(csv, line);) ++lines;
   EXPECT_EQ(lines, model->corpus.cols() + 1) << "header + one line per corpus frame";
   EXPECT_EQ(runCli({"inspect", out, "--json"}), 0);
+
+  // Direction names: the EMFACS reading of the default head's pose where it has one, else the
+  // landmark geometry's (recomputed here from the stored AAM and directions). A laughing
+  // recording has a joy direction, and both routes call it joy.
+  auto readings = readDirections(*model, avatar::toAvatarModel(avatar::buildDefaultHead()));
+  ASSERT_TRUE(readings) << readings.error().message;
+  const analysis::AamModel aam(model->aam);
+  const std::vector<analysis::ExpressionLabel> geometry =
+      analysis::labelDirections(aam, model->directions);
+  ASSERT_EQ(model->labels.size(), readings->size());
+  ASSERT_EQ(geometry.size(), readings->size());
+  int fromEmfacs = 0, joyBoth = 0;
+  for (size_t d = 0; d < readings->size(); ++d) {
+    const std::string& emfacs = (*readings)[d].emfacs;
+    EXPECT_EQ(model->labels[d], emfacs.empty() ? geometry[d].label : emfacs) << "d" << d;
+    fromEmfacs += !emfacs.empty();
+    joyBoth += emfacs == "joy" && geometry[d].label == "joy";
+  }
+  EXPECT_GT(fromEmfacs, 0);
+  EXPECT_GE(joyBoth, 1) << "the laugh";
 
   // The shipped motion dynamics, adapted to this person's amplitude scales, are in the model:
   // every axis's N scales moved by exactly its amplitude-scale ratio, nothing else changed.
