@@ -31,7 +31,7 @@ struct AvatarRenderer::Impl {
   std::vector<avatar::Material> materials;
   std::vector<GLuint> textures;
   GLuint program = 0, backgroundProgram = 0, emptyVao = 0;
-  GLuint msFbo = 0, msColor = 0, msDepth = 0, resolveFbo = 0, resolveColor = 0;
+  GLuint msFbo = 0, msColor = 0, msDepth = 0, resolveFbo = 0, resolveColor = 0, resolveDepth = 0;
   RenderOptions options;
   glm::vec3 centre{0}, pivot{0};
   float radius = 1;
@@ -77,6 +77,11 @@ void AvatarRenderer::Impl::makeFramebuffers(cv::Size size) {
   glRenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, size.width, size.height);
   glBindFramebuffer(GL_FRAMEBUFFER, resolveFbo);
   glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, resolveColor);
+  // Same format as msDepth, so readDepth() can blit it (depth blits need matching formats).
+  glGenRenderbuffers(1, &resolveDepth);
+  glBindRenderbuffer(GL_RENDERBUFFER, resolveDepth);
+  glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT24, size.width, size.height);
+  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, resolveDepth);
   glBindFramebuffer(GL_FRAMEBUFFER, 0);
 }
 
@@ -86,6 +91,7 @@ void AvatarRenderer::Impl::freeFramebuffers() {
   glDeleteRenderbuffers(1, &msColor);
   glDeleteRenderbuffers(1, &msDepth);
   glDeleteRenderbuffers(1, &resolveColor);
+  glDeleteRenderbuffers(1, &resolveDepth);
 }
 
 AvatarRenderer::AvatarRenderer(std::unique_ptr<Impl> impl, cv::Size size)
@@ -335,6 +341,27 @@ std::array<float, 2> AvatarRenderer::project(const std::array<float, 3>& world) 
                          glm::vec4(world[0], world[1], world[2], 1);
   return {(clip.x / clip.w * 0.5f + 0.5f) * size_.width,
           (1 - (clip.y / clip.w * 0.5f + 0.5f)) * size_.height};
+}
+
+cv::Mat AvatarRenderer::readDepth() {
+  Impl& m = *impl_;
+  glBindFramebuffer(GL_READ_FRAMEBUFFER, m.msFbo);
+  glBindFramebuffer(GL_DRAW_FRAMEBUFFER, m.resolveFbo);
+  glBlitFramebuffer(0, 0, size_.width, size_.height, 0, 0, size_.width, size_.height,
+                    GL_DEPTH_BUFFER_BIT, GL_NEAREST);
+  glBindFramebuffer(GL_READ_FRAMEBUFFER, m.resolveFbo);
+  cv::Mat flipped(size_, CV_32FC1), depth;
+  glPixelStorei(GL_PACK_ALIGNMENT, 4);
+  glReadPixels(0, 0, size_.width, size_.height, GL_DEPTH_COMPONENT, GL_FLOAT, flipped.data);
+  glBindFramebuffer(GL_FRAMEBUFFER, 0);
+  cv::flip(flipped, depth, 0);
+  return depth;
+}
+
+std::array<float, 3> AvatarRenderer::unproject(float x, float y, float depth) const {
+  const glm::vec4 ndc(x / size_.width * 2 - 1, (1 - y / size_.height) * 2 - 1, depth * 2 - 1, 1);
+  const glm::vec4 p = glm::inverse(impl_->proj * impl_->view * impl_->headMatrix) * ndc;
+  return {p.x / p.w, p.y / p.w, p.z / p.w};
 }
 
 }  // namespace mimic::render

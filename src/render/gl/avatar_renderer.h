@@ -65,6 +65,12 @@ class AvatarRenderer {
   // Projects a rest-pose world point (model space) to pixel coordinates of the last render's
   // camera and head rotation.
   std::array<float, 2> project(const std::array<float, 3>& world) const;
+  // The last render's depth buffer as CV_32FC1 of size(), row 0 at the top, window depth in
+  // [0, 1] (1 = background; one sample of each pixel, not averaged). Costs a blit and a read.
+  cv::Mat readDepth();
+  // The rest-pose world point (model space) seen at pixel (x, y) with window depth `depth` in
+  // the last render: the inverse of project() for a point on a surface.
+  std::array<float, 3> unproject(float x, float y, float depth) const;
 
  private:
   struct Impl;

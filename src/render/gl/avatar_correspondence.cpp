@@ -1,0 +1,128 @@
+#include "render/gl/avatar_correspondence.h"
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+
+#include "avatar/model/landmark_file.h"
+#include "render/gl/gl_context.h"
+
+namespace mimic::render {
+
+const char* toString(LandmarkSource source) {
+  switch (source) {
+    case LandmarkSource::kNone: return "none";
+    case LandmarkSource::kFile: return "file";
+    case LandmarkSource::kSidecar: return "sidecar";
+    case LandmarkSource::kCache: return "cache";
+    case LandmarkSource::kDetected: return "detected";
+  }
+  return "?";
+}
+
+std::string defaultCacheDir() {
+  if (const char* xdg = std::getenv("XDG_CACHE_HOME"); xdg && *xdg) return std::string(xdg) + "/mimic";
+  if (const char* home = std::getenv("HOME"); home && *home) return std::string(home) + "/.cache/mimic";
+  return "";
+}
+
+std::string landmarkCachePath(const std::string& cacheDir, const std::string& hash) {
+  std::string key = hash;
+  for (char& c : key)
+    if (c == ':' || c == '/') c = '-';
+  return cacheDir + "/landmarks/" + key + "-v" + std::to_string(kFinderVersion) + ".json";
+}
+
+core::Result<Correspondence> resolveLandmarks(avatar::AvatarModel& model,
+                                              const CorrespondenceOptions& options) {
+  namespace fs = std::filesystem;
+  Correspondence out;
+  const std::string name = fs::path(model.sourcePath).filename().string();
+  if (model.landmarks.size() == 68) {
+    out.source = LandmarkSource::kFile;
+    out.message = name + ": landmark vertices from the file (extras mimic_ibug68)";
+    return out;
+  }
+  model.landmarks.clear();
+
+  // 2. A sidecar by hand: a given one must exist; the conventional one is optional.
+  std::string sidecar = options.sidecarPath;
+  if (!sidecar.empty() && !fs::exists(sidecar))
+    return core::fail(sidecar + ": landmark file not found");
+  if (sidecar.empty() && !model.sourcePath.empty() && fs::exists(avatar::sidecarPathFor(model.sourcePath)))
+    sidecar = avatar::sidecarPathFor(model.sourcePath);
+  if (!sidecar.empty()) {
+    auto file = avatar::readLandmarkFile(sidecar, model);
+    if (!file) return std::unexpected(file.error());
+    model.landmarks = file->landmarks;
+    out.source = LandmarkSource::kSidecar;
+    out.path = sidecar;
+    out.message = name + ": landmark vertices from " + sidecar;
+    return out;
+  }
+  if (!options.detect) {
+    out.message = name + ": no landmark vertices (none in the file, no sidecar " +
+                  avatar::sidecarPathFor(model.sourcePath) + ")";
+    return out;
+  }
+
+  // 3. The cache, keyed by the avatar's bytes.
+  std::string hash, cachePath;
+  const std::string cacheDir = options.cacheDir.empty() ? defaultCacheDir() : options.cacheDir;
+  if (auto h = avatar::hashFileContent(model.sourcePath)) {
+    hash = *h;
+    if (!cacheDir.empty()) cachePath = landmarkCachePath(cacheDir, hash);
+  } else {
+    out.warnings.push_back(h.error().message + " (landmarks not cached)");
+  }
+  if (!cachePath.empty() && fs::exists(cachePath)) {
+    auto cached = avatar::readLandmarkFile(cachePath, model);
+    if (cached && cached->avatarHash == hash) {
+      model.landmarks = cached->landmarks;
+      out.source = LandmarkSource::kCache;
+      out.path = cachePath;
+      out.message = name + ": landmark vertices found automatically earlier, read from the cache " + cachePath;
+      return out;
+    }
+    out.warnings.push_back("ignoring the landmark cache " + cachePath + " (" +
+                           (cached ? "it is for another avatar file, hash " + cached->avatarHash
+                                   : cached.error().message) +
+                           "); finding the landmarks again");
+  }
+
+  // 4. Automatically: render, detect, pick.
+  const auto start = std::chrono::steady_clock::now();
+  auto gl = GlContext::createHidden();
+  if (!gl) {
+    out.message = name + ": no landmark vertices (none in the file, no sidecar), and they cannot be "
+                  "found automatically without OpenGL: " + gl.error().message;
+    return out;
+  }
+  (*gl)->makeCurrent();
+  auto found = findLandmarks(model, options.search);
+  gl->reset();
+  out.rendered = true;
+  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (!found) {
+    out.message = found.error().message;
+    return out;
+  }
+  model.landmarks = found->landmarks;
+  out.source = LandmarkSource::kDetected;
+  char took[64];
+  std::snprintf(took, sizeof took, "%.2f s", out.seconds);
+  out.message = name + ": landmark vertices found automatically on a frontal render (" + took + ")";
+  if (!cachePath.empty()) {
+    avatar::LandmarkFile file{model.landmarks, hash, "detected (finder v" + std::to_string(kFinderVersion) + ")"};
+    if (auto written = avatar::writeLandmarkFile(cachePath, file, model); !written) {
+      out.warnings.push_back(written.error().message + " (landmarks not cached)");
+    } else {
+      out.path = cachePath;
+      out.message += ", cached in " + cachePath;
+    }
+  }
+  return out;
+}
+
+}  // namespace mimic::render
