@@ -48,7 +48,7 @@ mimic_module_tests(avatar mimic::avatar)
 # render: everything but the CPU-only composer and AvatarPreview (a contact-sheet writer for
 # people, skipped unless MIMIC_RENDER_PREVIEW is set); app: the render_test_support.h fixture's
 # tests and the replays that check the rendered avatar panel.
-mimic_module_tests(render mimic::render GL_TESTS "^(GlTest|GlContext|DefaultHeadRender|HeadlessReplay)\\."
+mimic_module_tests(render mimic::render GL_TESTS "^(GlTest|GlContext|DefaultHeadRender|HeadlessReplay|LandmarkFinder|AvatarCorrespondence)\\."
                    WINDOW_TESTS "^GlWindow\\.")
 mimic_module_tests(app mimic_app dlib::dlib  # dlib: tests compare with dlib run directly
                    GL_TESTS "^(AvatarDriverTest\\.|RenderedHeadPoseTest\\.|ReplaySmile\\.ComposedViewShowsTheCameraLeftAndTheAvatarRight$|Replay\\.SameSeedSameVideoAndAvatarMovesWithTheFace$)"

@@ -28,6 +28,9 @@ void addRunOptions(CLI::App* cmd, RunOptions& o, bool personRequired) {
                                  "manifold (disk widget, trace \"manifold\", drag to control)");
   if (personRequired) person->required();
   cmd->add_option("--avatar", o.avatar, "glTF/GLB avatar (default: the generated head)");
+  cmd->add_option("--avatar-landmarks", o.avatarLandmarks,
+                  "The avatar's 68 landmark vertices (JSON, mimic.avatar_landmarks; default: "
+                  "<avatar>.landmarks.json beside it, else found automatically and cached)");
   cmd->add_option("--dynamics", o.dynamics,
                   "Motion-model parameters from `mimic train-dynamics` (default: the person model's, "
                   "else the shipped config/dynamics_default.json)");
@@ -113,6 +116,7 @@ void run(const char* mode, capture::FrameSource& source, const core::Config& con
   options.readLayout = readLayout;
   options.viewSize = {o.viewSize.at(0), o.viewSize.at(1)};
   options.avatarPath = o.avatar;
+  options.avatarLandmarksPath = o.avatarLandmarks;
   options.dynamicsPath = o.dynamics;
   options.seed = o.seed;
   options.drive = o.drive;

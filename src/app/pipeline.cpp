@@ -106,6 +106,7 @@ core::Result<PipelineSummary> runPipeline(capture::FrameSource& source,
   view.codec = config.output.codec;
   view.fps = source.nominalFps();
   view.avatarPath = options.avatarPath;
+  view.avatarLandmarksPath = options.avatarLandmarksPath;
   view.dynamicsPath = options.dynamicsPath;
   view.seed = options.seed;
   view.source = source.describe();

@@ -43,6 +43,7 @@ struct PipelineOptions {
   bool readLayout = false;    // camera + large disk (mimic read) instead of camera + avatar
   cv::Size viewSize{1280, 720};
   std::string avatarPath;     // empty = generated default head
+  std::string avatarLandmarksPath;  // sidecar landmark file; empty = beside the avatar, if any
   std::string dynamicsPath;   // empty = config/dynamics_default.json
   uint64_t seed = 1;
   std::string drive;          // "mimic", "retarget", "" = mimic with a person model

@@ -11,6 +11,7 @@
 #include "avatar/model/gltf_loader.h"
 #include "app/person_dynamics.h"
 #include "core/clock.h"
+#include "render/gl/avatar_correspondence.h"
 
 namespace mimic::app {
 namespace {
@@ -49,6 +50,13 @@ core::Result<std::unique_ptr<Presenter>> Presenter::create(
       if (!loaded) return std::unexpected(loaded.error());
       for (const std::string& w : loaded->warnings) spdlog::warn("{}: {}", options.avatarPath, w);
       p->avatarModel_.emplace(std::move(*loaded));
+      // Its landmark vertices: from the file, a sidecar, the cache, or found on a render.
+      render::CorrespondenceOptions correspondence;
+      correspondence.sidecarPath = options.avatarLandmarksPath;
+      auto landmarks = render::resolveLandmarks(*p->avatarModel_, correspondence);
+      if (!landmarks) return std::unexpected(landmarks.error());
+      for (const std::string& w : landmarks->warnings) spdlog::warn("{}", w);
+      std::fprintf(stderr, "avatar landmarks: %s\n", landmarks->message.c_str());
     } else {
       p->avatarModel_.emplace(avatar::toAvatarModel(avatar::buildDefaultHead()));
     }

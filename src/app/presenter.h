@@ -40,6 +40,7 @@ struct PresenterOptions {
   std::string codec = "mp4v";
   double fps = 25;          // of the output video
   std::string avatarPath;   // glTF/GLB; empty = the generated default head
+  std::string avatarLandmarksPath;  // sidecar landmark file; empty = beside the avatar, if any
   std::string dynamicsPath; // motion-model parameters; empty = the shipped defaults
   uint64_t seed = 1;        // motion noise (deterministic replays)
   std::string source;       // for the HUD

@@ -24,6 +24,7 @@ struct RunOptions {
   std::string pace;  // "", "realtime", "fast"
   int64_t maxFrames = -1;
   std::string person, avatar, dynamics;
+  std::string avatarLandmarks;  // sidecar landmark file for --avatar
   std::vector<int> viewSize{1280, 720};
   uint64_t seed = 1;
   std::string tracker;  // "", "aam", "dlib"
