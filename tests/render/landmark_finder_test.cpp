@@ -1,0 +1,318 @@
+// The automatic avatar correspondence (render/gl/landmark_finder.h) against vertices picked by
+// hand, and the resolution order with its cache (render/gl/avatar_correspondence.h). GL (EGL, no
+// display needed).
+//
+// Hand-picked vertices (ground truth by another route than the finder): each avatar rendered as
+// the finder renders it (build/tools/avatar_vertex_sheet, MIMIC_FACE_ONLY=1: the face meshes
+// only, no glasses or hair), crops around each feature enlarged 30-60x with every visible skin
+// vertex drawn and numbered, looked at, and the vertex chosen:
+//   eye corners (36, 39, 42, 45): the vertex at the tip of the eye opening, where the upper and
+//     lower lid lines meet;
+//   nose tip (30): the most forward (largest z) vertex of the nose's midline column;
+//   mouth corners (48, 54): where the lip line ends (the lips' red, on RPM);
+//   chin (8): the vertex on the chin's lower contour nearest the midline (facecap has none on
+//     the midline: 639 is about 7 px, 0.05 IOD, to the side).
+// All on mesh 2 (Wolf3D_Head on RPM, the head on facecap), primitive 0.
+//
+// Error bound, as a fraction of the hand-picked inter-ocular distance (IOD, between the mid
+// points of the hand-picked eye corners), 3D distance between the found and the hand-picked
+// vertex: each point within 0.15 IOD, the mean within 0.08 IOD. dlib's own error on real faces is
+// about 0.05 IOD on average, and the hand picks are good to about 0.02 (0.05 for facecap's chin);
+// measured: see the log line each test prints.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+
+#include "avatar/model/gltf_loader.h"
+#include "avatar/model/landmark_file.h"
+#include "render/gl/avatar_correspondence.h"
+#include "render/gl/landmark_finder.h"
+#include "render_test_support.h"
+
+namespace mimic::render {
+namespace {
+
+namespace fs = std::filesystem;
+const std::string kAvatars = std::string(MIMIC_SHARED_DIR) + "/avatars/";
+
+struct HandPick {
+  int landmark;  // iBUG index
+  uint32_t vertex;
+};
+constexpr int kHeadMesh = 2;
+const std::vector<HandPick> kRpmPicks = {{36, 1634}, {39, 1620}, {42, 1588}, {45, 1633},
+                                         {30, 1150}, {48, 554},  {54, 555},  {8, 152}};
+const std::vector<HandPick> kFacecapPicks = {{36, 1205}, {39, 1255}, {42, 1758}, {45, 1743},
+                                             {30, 1331}, {48, 1442}, {54, 1550}, {8, 639}};
+
+float distance(const std::array<float, 3>& a, const std::array<float, 3>& b) {
+  return std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) + (a[2] - b[2]) * (a[2] - b[2]));
+}
+
+const avatar::AvatarModel& loaded(const std::string& file) {
+  static std::map<std::string, avatar::AvatarModel> cache;
+  if (!cache.count(file)) {
+    auto m = avatar::loadGltf(kAvatars + file);
+    EXPECT_TRUE(m) << m.error().message;
+    cache[file] = m ? std::move(*m) : avatar::AvatarModel{};
+  }
+  return cache[file];
+}
+
+class LandmarkFinder : public testing::GlTest {
+ protected:
+  void expectNearHandPicks(const std::string& file, const std::vector<HandPick>& picks) {
+    const avatar::AvatarModel& model = loaded(file);
+    ASSERT_GT(model.meshes.size(), static_cast<size_t>(kHeadMesh));
+    const auto start = std::chrono::steady_clock::now();
+    auto found = findLandmarks(model);
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    ASSERT_TRUE(found) << found.error().message;
+    ASSERT_EQ(found->landmarks.size(), 68u);
+    auto hand = [&](int landmark) {
+      for (const HandPick& p : picks)
+        if (p.landmark == landmark) return model.worldPosition({kHeadMesh, 0, p.vertex});
+      ADD_FAILURE() << "no hand pick " << landmark;
+      return std::array<float, 3>{};
+    };
+    auto mid = [](std::array<float, 3> a, std::array<float, 3> b) {
+      return std::array<float, 3>{(a[0] + b[0]) / 2, (a[1] + b[1]) / 2, (a[2] + b[2]) / 2};
+    };
+    const float iod = distance(mid(hand(36), hand(39)), mid(hand(42), hand(45)));
+    ASSERT_GT(iod, 0);
+    double sum = 0, worst = 0;
+    std::string report;
+    for (const HandPick& p : picks) {
+      const avatar::VertexRef& v = found->landmarks[static_cast<size_t>(p.landmark)];
+      const double e = distance(model.worldPosition(v), hand(p.landmark)) / iod;
+      EXPECT_LE(e, 0.15) << file << ": landmark " << p.landmark << " found at vertex " << v.mesh << "/"
+                         << v.primitive << "/" << v.vertex << ", hand-picked " << p.vertex;
+      sum += e;
+      worst = std::max(worst, e);
+      char item[48];
+      std::snprintf(item, sizeof item, " %d:%.3f", p.landmark, e);
+      report += item;
+    }
+    const double mean = sum / static_cast<double>(picks.size());
+    EXPECT_LE(mean, 0.08) << file;
+    std::printf("%s: error / IOD mean %.3f, max %.3f (%s ), found in %.2f s\n", file.c_str(), mean,
+                worst, report.c_str(), seconds);
+    // Landmarks sit on the skin mesh, not the eyes or the teeth.
+    for (const avatar::VertexRef& v : found->landmarks) EXPECT_EQ(v.mesh, kHeadMesh) << file;
+  }
+};
+
+TEST_F(LandmarkFinder, RpmWithinTheStatedErrorOfHandPickedVertices) {
+  ASSERT_EQ(loaded("rpm_brunette_arkit.glb").meshes.at(kHeadMesh).name, "Wolf3D_Head");
+  expectNearHandPicks("rpm_brunette_arkit.glb", kRpmPicks);
+}
+
+TEST_F(LandmarkFinder, FacecapWithinTheStatedErrorOfHandPickedVertices) {
+  expectNearHandPicks("facecap_meshopt.glb", kFacecapPicks);
+}
+
+TEST_F(LandmarkFinder, SkinMeshesLeaveOutEyesAndTeeth) {
+  const avatar::AvatarModel& rpm = loaded("rpm_brunette_arkit.glb");
+  std::vector<std::string> names;
+  for (int m : skinMeshes(rpm)) names.push_back(rpm.meshes[m].name);
+  EXPECT_EQ(names, std::vector<std::string>{"Wolf3D_Head"});
+}
+
+TEST_F(LandmarkFinder, RobotHasNoHumanFaceAClearMessageAndTheModelKeepsNoLandmarks) {
+  avatar::AvatarModel robot = loaded("robot_expressive_cc0.glb");
+  auto found = findLandmarks(robot);
+  ASSERT_FALSE(found);
+  EXPECT_EQ(found.error().message,
+            "robot_expressive_cc0.glb: the 68-point face detector finds no face on a frontal "
+            "render of the avatar (a face that is not human-like, or not facing +Z), so its "
+            "landmark vertices cannot be found automatically; give them in a sidecar file "
+            "(robot_expressive_cc0.landmarks.json)");
+  CorrespondenceOptions options;
+  options.cacheDir = std::string(MIMIC_TEST_TMP) + "/landmark_cache_robot";
+  auto resolved = resolveLandmarks(robot, options);
+  ASSERT_TRUE(resolved) << resolved.error().message;  // not an error: the driver keeps its fallbacks
+  EXPECT_EQ(resolved->source, LandmarkSource::kNone);
+  EXPECT_TRUE(resolved->rendered);
+  EXPECT_EQ(resolved->message, found.error().message);
+  EXPECT_TRUE(robot.landmarks.empty());
+}
+
+// A copy of an avatar in a fresh folder of its own (sidecars are looked for beside it).
+std::string copyAvatar(const std::string& from, const std::string& dir, const std::string& name) {
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string to = dir + "/" + name;
+  fs::copy_file(from, to);
+  return to;
+}
+
+std::vector<avatar::VertexRef> handLandmarks() {
+  std::vector<avatar::VertexRef> v;
+  for (uint32_t i = 0; i < 68; ++i) v.push_back({kHeadMesh, 0, 100 + i});
+  return v;
+}
+
+bool same(const std::vector<avatar::VertexRef>& a, const std::vector<avatar::VertexRef>& b) {
+  if (a.size() != b.size()) return false;
+  for (size_t i = 0; i < a.size(); ++i)
+    if (a[i].mesh != b[i].mesh || a[i].primitive != b[i].primitive || a[i].vertex != b[i].vertex) return false;
+  return true;
+}
+
+TEST(AvatarCorrespondence, FileBeforeSidecarBeforeAutomatic) {
+  const std::string dir = std::string(MIMIC_TEST_TMP) + "/correspondence_order";
+  const std::string cacheDir = dir + "/cache";
+  CorrespondenceOptions options;
+  options.cacheDir = cacheDir;
+  // 1. The default head records its landmarks: a sidecar beside it is not read.
+  const std::string head = copyAvatar(testing::defaultAvatarPath(), dir + "/head", "head.glb");
+  auto headModel = avatar::loadGltf(head);
+  ASSERT_TRUE(headModel) << headModel.error().message;
+  const std::vector<avatar::VertexRef> inFile = headModel->landmarks;
+  ASSERT_EQ(inFile.size(), 68u);
+  std::ofstream(avatar::sidecarPathFor(head)) << "not even JSON";
+  auto r1 = resolveLandmarks(*headModel, options);
+  ASSERT_TRUE(r1) << r1.error().message;
+  EXPECT_EQ(r1->source, LandmarkSource::kFile);
+  EXPECT_FALSE(r1->rendered);
+  EXPECT_TRUE(same(headModel->landmarks, inFile));
+
+  // 2. A sidecar beside a third-party avatar is read instead of finding them.
+  const std::string rpm = copyAvatar(kAvatars + "rpm_brunette_arkit.glb", dir + "/rpm", "anna.glb");
+  avatar::AvatarModel model = loaded("rpm_brunette_arkit.glb");
+  model.sourcePath = rpm;
+  ASSERT_TRUE(avatar::writeLandmarkFile(dir + "/rpm/anna.landmarks.json", {handLandmarks(), "", "hand"}, model));
+  auto r2 = resolveLandmarks(model, options);
+  ASSERT_TRUE(r2) << r2.error().message;
+  EXPECT_EQ(r2->source, LandmarkSource::kSidecar);
+  EXPECT_EQ(r2->path, dir + "/rpm/anna.landmarks.json");
+  EXPECT_FALSE(r2->rendered);
+  EXPECT_TRUE(same(model.landmarks, handLandmarks()));
+  EXPECT_FALSE(fs::exists(cacheDir)) << "a sidecar needs no cache";
+
+  // A sidecar given by hand (--avatar-landmarks) is read before the one beside the avatar.
+  std::vector<avatar::VertexRef> other = handLandmarks();
+  other[0].vertex = 7;
+  ASSERT_TRUE(avatar::writeLandmarkFile(dir + "/given.json", {other, "", "hand"}, model));
+  model.landmarks.clear();
+  options.sidecarPath = dir + "/given.json";
+  auto given = resolveLandmarks(model, options);
+  ASSERT_TRUE(given) << given.error().message;
+  EXPECT_EQ(given->source, LandmarkSource::kSidecar);
+  EXPECT_TRUE(same(model.landmarks, other));
+  // A bad sidecar is the user's error, named with its file and entry; a missing given one too.
+  other[3].vertex = 999999;
+  ASSERT_TRUE(avatar::writeLandmarkFile(dir + "/given.json", {other, "", "hand"}, model));
+  model.landmarks.clear();  // as loaded: landmarks in the model mean "from the file"
+  auto bad = resolveLandmarks(model, options);
+  ASSERT_FALSE(bad);
+  EXPECT_EQ(bad.error().message, dir + "/given.json: landmarks[3]: vertex 999999 out of range (mesh "
+                                       "Wolf3D_Head primitive 0 has " +
+                                       std::to_string(model.meshes[kHeadMesh].primitives[0].vertexCount()) +
+                                       " vertices)");
+  options.sidecarPath = dir + "/nosuch.json";
+  model.landmarks.clear();
+  auto missing = resolveLandmarks(model, options);
+  ASSERT_FALSE(missing);
+  EXPECT_EQ(missing.error().message, dir + "/nosuch.json: landmark file not found");
+
+  // 3. Without a sidecar: found automatically.
+  options.sidecarPath.clear();
+  fs::remove(dir + "/rpm/anna.landmarks.json");
+  model.landmarks.clear();
+  auto r3 = resolveLandmarks(model, options);
+  ASSERT_TRUE(r3) << r3.error().message;
+  EXPECT_EQ(r3->source, LandmarkSource::kDetected) << r3->message;
+  EXPECT_TRUE(r3->rendered);
+  EXPECT_EQ(model.landmarks.size(), 68u);
+  std::printf("%s\n", r3->message.c_str());
+}
+
+TEST(AvatarCorrespondence, CacheIsReadOnTheSecondLoadRenewedForAnEditedFileAndACorruptOne) {
+  const std::string dir = std::string(MIMIC_TEST_TMP) + "/correspondence_cache";
+  const std::string avatarPath = copyAvatar(kAvatars + "facecap_meshopt.glb", dir + "/avatar", "face.glb");
+  CorrespondenceOptions options;
+  options.cacheDir = dir + "/cache";
+  avatar::AvatarModel model = loaded("facecap_meshopt.glb");
+  model.sourcePath = avatarPath;
+
+  auto first = resolveLandmarks(model, options);
+  ASSERT_TRUE(first) << first.error().message;
+  ASSERT_EQ(first->source, LandmarkSource::kDetected) << first->message;
+  EXPECT_TRUE(first->rendered);
+  const std::vector<avatar::VertexRef> found = model.landmarks;
+  const std::string cachePath = first->path;
+  EXPECT_EQ(cachePath, landmarkCachePath(options.cacheDir, *avatar::hashFileContent(avatarPath)));
+  ASSERT_TRUE(fs::exists(cachePath));
+  EXPECT_FALSE(fs::exists(cachePath + ".partial"));
+
+  // Second load: from the cache, no render.
+  model.landmarks.clear();
+  auto second = resolveLandmarks(model, options);
+  ASSERT_TRUE(second) << second.error().message;
+  EXPECT_EQ(second->source, LandmarkSource::kCache);
+  EXPECT_FALSE(second->rendered);
+  EXPECT_EQ(second->path, cachePath);
+  EXPECT_TRUE(same(model.landmarks, found));
+  EXPECT_TRUE(second->warnings.empty());
+
+  // An edited avatar file (other bytes, so another hash) is solved again, in its own entry.
+  { std::ofstream(avatarPath, std::ios::app) << ' '; }
+  model.landmarks.clear();
+  auto edited = resolveLandmarks(model, options);
+  ASSERT_TRUE(edited) << edited.error().message;
+  EXPECT_EQ(edited->source, LandmarkSource::kDetected);
+  EXPECT_TRUE(edited->rendered);
+  EXPECT_NE(edited->path, cachePath);
+  EXPECT_TRUE(fs::exists(edited->path));
+
+  // A corrupt cache is ignored with a warning, solved again and rewritten.
+  { std::ofstream(edited->path, std::ios::trunc) << "{\"format\": \"mimic.avatar_landmarks\", \"vers"; }
+  model.landmarks.clear();
+  auto corrupt = resolveLandmarks(model, options);
+  ASSERT_TRUE(corrupt) << corrupt.error().message;
+  EXPECT_EQ(corrupt->source, LandmarkSource::kDetected);
+  EXPECT_TRUE(corrupt->rendered);
+  ASSERT_EQ(corrupt->warnings.size(), 1u);
+  EXPECT_EQ(corrupt->warnings[0].rfind("ignoring the landmark cache " + edited->path + " (" + edited->path +
+                                           ": not valid JSON (",
+                                       0),
+            0u)
+      << corrupt->warnings[0];
+  EXPECT_TRUE(same(model.landmarks, found));
+  model.landmarks.clear();
+  auto again = resolveLandmarks(model, options);
+  ASSERT_TRUE(again);
+  EXPECT_EQ(again->source, LandmarkSource::kCache) << "the corrupt entry was rewritten";
+
+  // A cache entry that names another avatar's hash (copied by hand) is not trusted either.
+  avatar::LandmarkFile wrong{handLandmarks(), "fnv1a64:0000000000000000", "detected"};
+  ASSERT_TRUE(avatar::writeLandmarkFile(edited->path, wrong, model));
+  model.landmarks.clear();
+  auto mismatch = resolveLandmarks(model, options);
+  ASSERT_TRUE(mismatch);
+  EXPECT_EQ(mismatch->source, LandmarkSource::kDetected);
+  ASSERT_EQ(mismatch->warnings.size(), 1u);
+  EXPECT_NE(mismatch->warnings[0].find("it is for another avatar file, hash fnv1a64:0000000000000000"),
+            std::string::npos)
+      << mismatch->warnings[0];
+}
+
+TEST(AvatarCorrespondence, DefaultCacheDirFollowsXdg) {
+  const char* saved = std::getenv("XDG_CACHE_HOME");
+  const std::string keep = saved ? saved : "";
+  setenv("XDG_CACHE_HOME", "/tmp/xdg-test", 1);
+  EXPECT_EQ(defaultCacheDir(), "/tmp/xdg-test/mimic");
+  unsetenv("XDG_CACHE_HOME");
+  if (const char* home = std::getenv("HOME")) EXPECT_EQ(defaultCacheDir(), std::string(home) + "/.cache/mimic");
+  if (saved) setenv("XDG_CACHE_HOME", keep.c_str(), 1);
+  EXPECT_EQ(landmarkCachePath("/c", "fnv1a64:0123456789abcdef"),
+            "/c/landmarks/fnv1a64-0123456789abcdef-v" + std::to_string(kFinderVersion) + ".json");
+}
+
+}  // namespace
+}  // namespace mimic::render
