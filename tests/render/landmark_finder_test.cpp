@@ -165,6 +165,7 @@ bool same(const std::vector<avatar::VertexRef>& a, const std::vector<avatar::Ver
 
 TEST(AvatarCorrespondence, FileBeforeSidecarBeforeAutomatic) {
   const std::string dir = std::string(MIMIC_TEST_TMP) + "/correspondence_order";
+  fs::remove_all(dir);
   const std::string cacheDir = dir + "/cache";
   CorrespondenceOptions options;
   options.cacheDir = cacheDir;
@@ -234,6 +235,7 @@ TEST(AvatarCorrespondence, FileBeforeSidecarBeforeAutomatic) {
 
 TEST(AvatarCorrespondence, CacheIsReadOnTheSecondLoadRenewedForAnEditedFileAndACorruptOne) {
   const std::string dir = std::string(MIMIC_TEST_TMP) + "/correspondence_cache";
+  fs::remove_all(dir);  // no cache left by an earlier run
   const std::string avatarPath = copyAvatar(kAvatars + "facecap_meshopt.glb", dir + "/avatar", "face.glb");
   CorrespondenceOptions options;
   options.cacheDir = dir + "/cache";
