@@ -12,3 +12,6 @@ add_custom_target(default_avatar ALL DEPENDS ${MIMIC_DEFAULT_AVATAR})
 # For people picking landmark vertices by hand (see its header); not built by default.
 add_executable(avatar_vertex_sheet EXCLUDE_FROM_ALL ${CMAKE_CURRENT_LIST_DIR}/avatar_vertex_sheet.cpp)
 target_link_libraries(avatar_vertex_sheet PRIVATE mimic::render)
+# The measurement behind the ARKit avatars' drive route (see its header); not built by default.
+add_executable(avatar_route_compare EXCLUDE_FROM_ALL ${CMAKE_CURRENT_LIST_DIR}/avatar_route_compare.cpp)
+target_link_libraries(avatar_route_compare PRIVATE mimic::render)

@@ -309,16 +309,21 @@ struct DriveTrace {
   std::vector<std::string> names;
   std::vector<std::vector<double>> weights;  // per frame
   std::string drive;
+  std::string err;  // the run's log
 };
 
 DriveTrace replayDrive(const std::string& video, const std::string& model, const std::string& drive,
                        const std::string& extra, const std::string& tag = "") {
   const std::string trace = mimic::testing::processTmp() + "/drive_" + drive + tag + ".jsonl";
+  // Landmarks found automatically on third-party avatars are cached in the build tree, not in
+  // the user's ~/.cache.
   const mimic::testing::RunResult r = mimic::testing::runMimic(
       "replay " + video + " --person " + model + " --headless --drive " + drive + " --trace " +
-          trace + " " + extra, "replay_" + drive + tag);
+          trace + " " + extra, "replay_" + drive + tag,
+      "XDG_CACHE_HOME=" + std::string(MIMIC_TEST_TMP) + "/xdg_cache ");
   EXPECT_EQ(r.exitCode, 0) << r.err;
   DriveTrace out;
+  out.err = r.err;
   std::ifstream in(trace);
   for (std::string line; std::getline(in, line);) {
     const nlohmann::json j = nlohmann::json::parse(line);
@@ -447,17 +452,25 @@ TEST(AvatarDriveFranck, BothDrivesSmileOnTheLaughsAndMimicIsSmoother) {
     EXPECT_GT(laugh, 0.6) << t->drive;
     EXPECT_GT(laugh, calm + 0.4) << t->drive << ": smile laughing " << laugh << ", calm " << calm;
   }
-  // Third-party ARKit avatars without landmark vertices (the name route): the same laughs, in
-  // the avatars' own channel names (facecap spells them mouthSmile_L).
+  // Third-party ARKit avatars, whose files record no landmark vertices: by default solved on
+  // their own vertices, found automatically on a render (the landmark route); with
+  // `--avatar-landmarks none` by name from the default head (the name route). Both show the same
+  // laughs, in the avatars' own channel names (facecap spells them mouthSmile_L).
   for (const char* avatar : {"rpm_brunette_arkit", "facecap_meshopt"}) {
-    const DriveTrace t = replayDrive(video, model, "mimic",
-                                     "--max-frames 300 --avatar " + kShared + "/avatars/" + avatar + ".glb",
-                                     avatar);
-    ASSERT_EQ(t.weights.size(), 300u) << avatar;
-    const double laugh = meanOf(t, "mouthSmile", 60, 85), calm = meanOf(t, "mouthSmile", 140, 300);
-    EXPECT_GT(laugh, calm + 0.4) << avatar << ": smile laughing " << laugh << ", calm " << calm;
-    const double jaw = meanOf(t, "jawOpen", 60, 85), jawCalm = meanOf(t, "jawOpen", 140, 300);
-    EXPECT_GT(jaw, jawCalm) << avatar << ": the laughing mouth opens";
+    for (const std::string route : {"landmark vertices", "ARKit names (default head)"}) {
+      const bool names = route != "landmark vertices";
+      const std::string tag = std::string(avatar) + (names ? "_names" : "_landmarks");
+      const DriveTrace t = replayDrive(video, model, "mimic",
+                                       "--max-frames 300 --avatar " + kShared + "/avatars/" + avatar + ".glb" +
+                                           (names ? " --avatar-landmarks none" : ""),
+                                       tag);
+      EXPECT_NE(t.err.find("(expressions through: " + route + ")"), std::string::npos) << tag << ":\n" << t.err;
+      ASSERT_EQ(t.weights.size(), 300u) << tag;
+      const double laugh = meanOf(t, "mouthSmile", 60, 85), calm = meanOf(t, "mouthSmile", 140, 300);
+      EXPECT_GT(laugh, calm + 0.4) << tag << ": smile laughing " << laugh << ", calm " << calm;
+      const double jaw = meanOf(t, "jawOpen", 60, 85), jawCalm = meanOf(t, "jawOpen", 140, 300);
+      EXPECT_GT(jaw, jawCalm) << tag << ": the laughing mouth opens";
+    }
   }
   EXPECT_NE(std::find_if(mimic.names.begin(), mimic.names.end(),
                          [](const std::string& n) { return n == "mouthSmileLeft"; }),
@@ -517,6 +530,12 @@ TEST_F(AvatarDrive, EmotionMorphAvatarShowsSadOnTheSadFrames) {
   const DriveTrace t = replayDrive(video, *modelPath_, "mimic",
                                    "--avatar " + kShared + "/avatars/robot_expressive_cc0.glb", "robot");
   ASSERT_EQ(t.names.size(), 3u);
+  // No human face on its render: the automatic correspondence says so, the emotion morphs drive.
+  EXPECT_NE(t.err.find("avatar landmarks: robot_expressive_cc0.glb: the 68-point face detector finds no "
+                       "face on a frontal render of the avatar"),
+            std::string::npos)
+      << t.err;
+  EXPECT_NE(t.err.find("(expressions through: emotion morphs)"), std::string::npos) << t.err;
   const double sad = meanOf(t, "Sad", 0, 228), joyful = meanOf(t, "Sad", 250, 1 << 30);
   EXPECT_GT(sad, joyful + 0.1) << "Sad on the sad frames " << sad << ", on the joyful " << joyful;
 }

@@ -15,10 +15,15 @@
 //   landmarks (without a person model): the frame's 68 landmarks, in the canonical face frame
 //             relative to the person's neutral (estimated online as a running median, since
 //             faces rest most of the time), are the motion-model targets.
-// Which avatars (issue 11 item 3), in this order: the 68 landmark vertices stored in the file
-// (the default head: solved on the avatar itself); ARKit-named morphs without landmarks (e.g.
-// Ready Player Me, facecap): everything is solved on the generated default head and its weights
+// Which avatars (issue 11 item 3), in this order: the avatar's 68 landmark vertices (stored in
+// the file as on the default head, or from a sidecar, or found automatically on a render:
+// render/gl/avatar_correspondence.h, filled in before the driver is created): solved on the
+// avatar itself; ARKit-named morphs without landmarks (e.g. Ready Player Me or facecap given
+// `--avatar-landmarks none`): everything is solved on the generated default head and its weights
 // go to the avatar's channels of the same ARKit name, as "perfect sync" avatars are driven;
+// (measured on franck.webm's laughs, the landmark route follows the person's mouth closer on the
+// avatar's own vertices: RMS mouth-landmark error 0.070 vs 0.108 IOD on RPM, 0.056 vs 0.087 on
+// facecap; so it comes first for ARKit avatars too);
 // emotion-named morphs (emotion_morphs.h), from the reading's label and intensity (mimic only).
 // Otherwise only the head turns and expressionNote() says why.
 // Head yaw/pitch/roll come with the face (FaceFit::headPose, renderer convention); yaw and pitch

@@ -46,6 +46,10 @@ core::Result<Correspondence> resolveLandmarks(avatar::AvatarModel& model,
   }
   model.landmarks.clear();
 
+  if (options.sidecarPath == kNoLandmarks) {
+    out.message = name + ": landmark vertices not used (--avatar-landmarks " + kNoLandmarks + ")";
+    return out;
+  }
   // 2. A sidecar by hand: a given one must exist; the conventional one is optional.
   std::string sidecar = options.sidecarPath;
   if (!sidecar.empty() && !fs::exists(sidecar))

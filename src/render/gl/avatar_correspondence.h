@@ -31,8 +31,12 @@ inline constexpr int kFinderVersion = 1;
 enum class LandmarkSource { kNone, kFile, kSidecar, kCache, kDetected };
 const char* toString(LandmarkSource source);  // "none", "file", "sidecar", "cache", "detected"
 
+// As the sidecar path: use no landmarks at all for an avatar whose file has none (an ARKit
+// avatar is then driven by name from the default head).
+inline constexpr const char* kNoLandmarks = "none";
+
 struct CorrespondenceOptions {
-  std::string sidecarPath;  // given by hand; empty: "<avatar>.landmarks.json" when it exists
+  std::string sidecarPath;  // given by hand, or kNoLandmarks; empty: "<avatar>.landmarks.json" when it exists
   std::string cacheDir;     // empty: defaultCacheDir()
   bool detect = true;       // false: no automatic route (and no cache)
   LandmarkSearchOptions search;
