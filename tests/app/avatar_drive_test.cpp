@@ -455,10 +455,12 @@ TEST(AvatarDriveFranck, BothDrivesSmileOnTheLaughsAndMimicIsSmoother) {
   // Third-party ARKit avatars, whose files record no landmark vertices: by default solved on
   // their own vertices, found automatically on a render (the landmark route); with
   // `--avatar-landmarks none` by name from the default head (the name route). Both show the same
-  // laughs, in the avatars' own channel names (facecap spells them mouthSmile_L).
+  // laughs, in the avatars' own channel names (facecap spells them mouthSmile_L). (The name
+  // route's weights are the default head's whatever the avatar: run on RPM only.)
   for (const char* avatar : {"rpm_brunette_arkit", "facecap_meshopt"}) {
     for (const std::string route : {"landmark vertices", "ARKit names (default head)"}) {
       const bool names = route != "landmark vertices";
+      if (names && std::string(avatar) != "rpm_brunette_arkit") continue;
       const std::string tag = std::string(avatar) + (names ? "_names" : "_landmarks");
       const DriveTrace t = replayDrive(video, model, "mimic",
                                        "--max-frames 300 --avatar " + kShared + "/avatars/" + avatar + ".glb" +

@@ -124,20 +124,17 @@ TEST_F(LandmarkFinder, SkinMeshesLeaveOutEyesAndTeeth) {
 
 TEST_F(LandmarkFinder, RobotHasNoHumanFaceAClearMessageAndTheModelKeepsNoLandmarks) {
   avatar::AvatarModel robot = loaded("robot_expressive_cc0.glb");
-  auto found = findLandmarks(robot);
-  ASSERT_FALSE(found);
-  EXPECT_EQ(found.error().message,
-            "robot_expressive_cc0.glb: the 68-point face detector finds no face on a frontal "
-            "render of the avatar (a face that is not human-like, or not facing +Z), so its "
-            "landmark vertices cannot be found automatically; give them in a sidecar file "
-            "(robot_expressive_cc0.landmarks.json)");
   CorrespondenceOptions options;
   options.cacheDir = std::string(MIMIC_TEST_TMP) + "/landmark_cache_robot";
   auto resolved = resolveLandmarks(robot, options);
   ASSERT_TRUE(resolved) << resolved.error().message;  // not an error: the driver keeps its fallbacks
   EXPECT_EQ(resolved->source, LandmarkSource::kNone);
   EXPECT_TRUE(resolved->rendered);
-  EXPECT_EQ(resolved->message, found.error().message);
+  EXPECT_EQ(resolved->message,
+            "robot_expressive_cc0.glb: the 68-point face detector finds no face on a frontal "
+            "render of the avatar (a face that is not human-like, or not facing +Z), so its "
+            "landmark vertices cannot be found automatically; give them in a sidecar file "
+            "(robot_expressive_cc0.landmarks.json)");
   EXPECT_TRUE(robot.landmarks.empty());
 }
 

@@ -114,8 +114,9 @@ core::Result<Correspondence> resolveLandmarks(avatar::AvatarModel& model,
   }
   model.landmarks = found->landmarks;
   out.source = LandmarkSource::kDetected;
-  char took[64];
-  std::snprintf(took, sizeof took, "%.2f s", out.seconds);
+  char took[160];
+  std::snprintf(took, sizeof took, "%.2f s: dlib models %.2f, renders %.2f, detection %.2f, picking %.2f",
+                out.seconds, found->loadSeconds, found->renderSeconds, found->detectSeconds, found->pickSeconds);
   out.message = name + ": landmark vertices found automatically on a frontal render (" + took + ")";
   if (!cachePath.empty()) {
     avatar::LandmarkFile file{model.landmarks, hash, "detected (finder v" + std::to_string(kFinderVersion) + ")"};

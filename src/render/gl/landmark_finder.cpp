@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <limits>
@@ -43,6 +44,13 @@ std::vector<Candidate> candidates(const avatar::AvatarModel& model, const std::v
   return out;
 }
 
+double secondsSince(std::chrono::steady_clock::time_point& t) {
+  const auto now = std::chrono::steady_clock::now();
+  const double s = std::chrono::duration<double>(now - t).count();
+  t = now;
+  return s;
+}
+
 float distance2(const std::array<float, 3>& a, const std::array<float, 3>& b) {
   const float dx = a[0] - b[0], dy = a[1] - b[1], dz = a[2] - b[2];
   return dx * dx + dy * dy + dz * dz;
@@ -82,12 +90,15 @@ std::vector<int> skinMeshes(const avatar::AvatarModel& model) {
 core::Result<FoundLandmarks> findLandmarks(const avatar::AvatarModel& model,
                                            const LandmarkSearchOptions& options) {
   const std::string name = std::filesystem::path(model.sourcePath).filename().string();
+  auto clock = std::chrono::steady_clock::now();
+  FoundLandmarks out;
   const std::vector<Candidate> skin = candidates(model, skinMeshes(model));
   if (skin.empty()) return core::fail(model.sourcePath + ": no mesh vertices to place landmarks on");
   core::TrackerConfig trackerConfig;
   trackerConfig.landmarkModel = options.predictorPath;
   auto tracker = analysis::FaceTracker::create(trackerConfig);
   if (!tracker) return std::unexpected(tracker.error());
+  out.loadSeconds = secondsSince(clock);
 
   // Frontal, at rest, the face framed; no background gradient (a flat backdrop helps the
   // detector), one sample per pixel so the depth read is the depth of the pixel drawn.
@@ -98,13 +109,14 @@ core::Result<FoundLandmarks> findLandmarks(const avatar::AvatarModel& model,
   const cv::Size size(options.renderSidePx, options.renderSidePx);
   auto renderer = AvatarRenderer::create(model, size, renderOptions);
   if (!renderer) return std::unexpected(renderer.error());
-  FoundLandmarks out;
   (*renderer)->render({}, HeadRotation{}, out.render);
   auto faceRenderer = AvatarRenderer::create(faceOnlyModel(model), size, renderOptions);
   if (!faceRenderer) return std::unexpected(faceRenderer.error());
   (*faceRenderer)->render({}, HeadRotation{});
   const cv::Mat depth = (*faceRenderer)->readDepth();
+  out.renderSeconds = secondsSince(clock);
   const analysis::FaceObservation face = (*tracker)->track(out.render, 0, 0);
+  out.detectSeconds = secondsSince(clock);
   if (face.status != analysis::TrackStatus::kOk)
     return core::fail(name + ": the 68-point face detector finds no face on a frontal render of "
                       "the avatar (a face that is not human-like, or not facing +Z), so its "
@@ -156,6 +168,7 @@ core::Result<FoundLandmarks> findLandmarks(const avatar::AvatarModel& model,
     return c;
   };
   out.iodWorld = std::sqrt(distance2(centre(36, 41), centre(42, 47)));
+  out.pickSeconds = secondsSince(clock);
   return out;
 }
 

@@ -40,6 +40,9 @@ struct FoundLandmarks {
   // Mean world distance between the unprojected points and their chosen vertices (how far the
   // depth hits are from the skin: eyes, teeth, background).
   double meanSnapWorld = 0;
+  // Where the time went (s): loading dlib's models, the two renders (upload, draw, read back),
+  // the detection, picking the vertices.
+  double loadSeconds = 0, renderSeconds = 0, detectSeconds = 0, pickSeconds = 0;
 };
 
 // Fails with a message naming the avatar when the render shows no face the detector finds
