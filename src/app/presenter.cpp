@@ -45,6 +45,7 @@ core::Result<std::unique_ptr<Presenter>> Presenter::create(
   }
   if (options.layout == render::ViewLayout::kImitate) {
     // The avatar: model, motion models, offscreen renderer.
+    bool arkitByName = false;  // found landmarks: ARKit avatars still go by name (avatar_driver.h)
     if (!options.avatarPath.empty()) {
       auto loaded = avatar::loadGltf(options.avatarPath);
       if (!loaded) return std::unexpected(loaded.error());
@@ -57,6 +58,8 @@ core::Result<std::unique_ptr<Presenter>> Presenter::create(
       if (!landmarks) return std::unexpected(landmarks.error());
       for (const std::string& w : landmarks->warnings) spdlog::warn("{}", w);
       std::fprintf(stderr, "avatar landmarks: %s\n", landmarks->message.c_str());
+      arkitByName = landmarks->source == render::LandmarkSource::kDetected ||
+                    landmarks->source == render::LandmarkSource::kCache;
     } else {
       p->avatarModel_.emplace(avatar::toAvatarModel(avatar::buildDefaultHead()));
     }
@@ -64,7 +67,7 @@ core::Result<std::unique_ptr<Presenter>> Presenter::create(
     if (!dynamics) return std::unexpected(dynamics.error());
     std::fprintf(stderr, "motion dynamics: %s\n", dynamics->source.c_str());
     auto driver = avatar::AvatarDriver::create(*p->avatarModel_, dynamics->params, options.seed,
-                                               reader);
+                                               reader, arkitByName);
     if (!driver) return std::unexpected(driver.error());
     p->driver_.emplace(std::move(*driver));
     if (!p->driver_->expressionNote().empty())

@@ -452,21 +452,28 @@ TEST(AvatarDriveFranck, BothDrivesSmileOnTheLaughsAndMimicIsSmoother) {
     EXPECT_GT(laugh, 0.6) << t->drive;
     EXPECT_GT(laugh, calm + 0.4) << t->drive << ": smile laughing " << laugh << ", calm " << calm;
   }
-  // Third-party ARKit avatars, whose files record no landmark vertices: by default solved on
-  // their own vertices, found automatically on a render (the landmark route); with
-  // `--avatar-landmarks none` by name from the default head (the name route). Both show the same
-  // laughs, in the avatars' own channel names (facecap spells them mouthSmile_L). (The name
-  // route's weights are the default head's whatever the avatar: run on RPM only.)
+  // Third-party ARKit avatars, whose files record no landmark vertices: their landmarks are
+  // found automatically (and cached), yet they take the default head's weights by name (the name
+  // route, avatar_driver.h says why); given the same landmarks as a sidecar (the cache file is
+  // one), they are solved on their own vertices (the landmark route). Both show the laughs, in
+  // the avatars' own channel names (facecap spells them mouthSmile_L).
   for (const char* avatar : {"rpm_brunette_arkit", "facecap_meshopt"}) {
-    for (const std::string route : {"landmark vertices", "ARKit names (default head)"}) {
-      const bool names = route != "landmark vertices";
-      if (names && std::string(avatar) != "rpm_brunette_arkit") continue;
-      const std::string tag = std::string(avatar) + (names ? "_names" : "_landmarks");
+    std::string cacheFile;
+    for (const std::string route : {"ARKit names (default head)", "landmark vertices"}) {
+      const bool byName = route != "landmark vertices";
+      const std::string tag = std::string(avatar) + (byName ? "_names" : "_landmarks");
+      ASSERT_TRUE(byName || !cacheFile.empty()) << avatar << ": no cache file named in the log";
       const DriveTrace t = replayDrive(video, model, "mimic",
                                        "--max-frames 300 --avatar " + kShared + "/avatars/" + avatar + ".glb" +
-                                           (names ? " --avatar-landmarks none" : ""),
+                                           (byName ? "" : " --avatar-landmarks " + cacheFile),
                                        tag);
       EXPECT_NE(t.err.find("(expressions through: " + route + ")"), std::string::npos) << tag << ":\n" << t.err;
+      if (byName) {
+        // "... found automatically ..., cached in <file>" or "... read from the cache <file>".
+        for (const std::string key : {", cached in ", "read from the cache "})
+          if (const size_t at = t.err.find(key); at != std::string::npos)
+            cacheFile = t.err.substr(at + key.size(), t.err.find('\n', at) - at - key.size());
+      }
       ASSERT_EQ(t.weights.size(), 300u) << tag;
       const double laugh = meanOf(t, "mouthSmile", 60, 85), calm = meanOf(t, "mouthSmile", 140, 300);
       EXPECT_GT(laugh, calm + 0.4) << tag << ": smile laughing " << laugh << ", calm " << calm;

@@ -30,7 +30,8 @@ const char* toString(DriveMode mode) {
 
 core::Result<AvatarDriver> AvatarDriver::create(const AvatarModel& model,
                                                 const DynamicsParams& dynamics, uint64_t seed,
-                                                const analysis::ExpressionReader* reader) {
+                                                const analysis::ExpressionReader* reader,
+                                                bool arkitByName) {
   auto motion = MotionModels::create(dynamics, seed);
   if (!motion) return std::unexpected(motion.error());
   // The model expressions are solved on: the avatar itself, or the default head (name route).
@@ -38,8 +39,9 @@ core::Result<AvatarDriver> AvatarDriver::create(const AvatarModel& model,
   std::string note, route = retarget ? "landmark vertices" : "";
   std::vector<std::pair<int, int>> transfer;
   size_t solveChannels = model.channels.size();
-  if (!retarget) {
-    note = retarget.error().message;
+  const bool haveLandmarks = retarget.has_value();
+  if (!retarget || arkitByName) {
+    if (!retarget) note = retarget.error().message;
     const AvatarModel head = toAvatarModel(buildDefaultHead());
     for (size_t h = 0; h < head.channels.size(); ++h)
       for (size_t a = 0; a < model.channels.size(); ++a)
@@ -51,9 +53,12 @@ core::Result<AvatarDriver> AvatarDriver::create(const AvatarModel& model,
       solveChannels = head.channels.size();
       route = "ARKit names (default head)";
       note.clear();
-      std::fprintf(stderr, "%s: no landmark vertices; its ARKit-named morphs take the weights "
+      std::fprintf(stderr, "%s: %s; its ARKit-named morphs take the weights "
                    "solved on the default head by name (%zu channels)\n",
-                   model.sourcePath.c_str(), transfer.size());
+                   model.sourcePath.c_str(),
+                   haveLandmarks ? "landmark vertices found automatically are not used for an ARKit avatar"
+                                 : "no landmark vertices",
+                   transfer.size());
     } else {
       transfer.clear();
     }

@@ -18,12 +18,15 @@
 // Which avatars (issue 11 item 3), in this order: the avatar's 68 landmark vertices (stored in
 // the file as on the default head, or from a sidecar, or found automatically on a render:
 // render/gl/avatar_correspondence.h, filled in before the driver is created): solved on the
-// avatar itself; ARKit-named morphs without landmarks (e.g. Ready Player Me or facecap given
-// `--avatar-landmarks none`): everything is solved on the generated default head and its weights
-// go to the avatar's channels of the same ARKit name, as "perfect sync" avatars are driven;
-// (measured on franck.webm's laughs, the landmark route follows the person's mouth closer on the
-// avatar's own vertices: RMS mouth-landmark error 0.070 vs 0.108 IOD on RPM, 0.056 vs 0.087 on
-// facecap; so it comes first for ARKit avatars too);
+// avatar itself; ARKit-named morphs (e.g. Ready Player Me, facecap) without landmarks, or whose
+// landmarks were found automatically (arkitByName): everything is solved on the generated
+// default head and its weights go to the avatar's channels of the same ARKit name, as "perfect
+// sync" avatars are driven. Why not the found landmarks for those: on franck.webm's laughs the
+// landmark route follows Franck's landmarks closer on the avatar's own vertices (RMS mouth error
+// 0.070 vs 0.108 IOD on RPM, 0.056 vs 0.087 on facecap), but that is the quantity it minimises,
+// and its poses come out lopsided (RPM: mouthUpperUpLeft 0.92 vs Right 0.23, the mouth opened by
+// viseme_aa instead of jawOpen) where the name route gives the symmetric open laugh Franck shows;
+// a sidecar written by hand is trusted and takes the landmark route;
 // emotion-named morphs (emotion_morphs.h), from the reading's label and intensity (mimic only).
 // Otherwise only the head turns and expressionNote() says why.
 // Head yaw/pitch/roll come with the face (FaceFit::headPose, renderer convention); yaw and pitch
@@ -61,9 +64,12 @@ class AvatarDriver {
   // (weights stay 0) and `expressionNote()` says why. With a reader (person model), the
   // avatar's expression space and map A are built (RetargetMap) and mimic is the drive; when
   // that fails, expressionNote() says why and the drive is landmarks.
+  // arkitByName: an avatar with ARKit-named morphs takes the name route even when it has
+  // landmark vertices (the caller passes true when they were found automatically, see above).
   static core::Result<AvatarDriver> create(const AvatarModel& model,
                                            const DynamicsParams& dynamics, uint64_t seed,
-                                           const analysis::ExpressionReader* reader = nullptr);
+                                           const analysis::ExpressionReader* reader = nullptr,
+                                           bool arkitByName = false);
 
   bool supports(DriveMode mode) const;
   // Switches the drive (ignored when unsupported); the motion state carries over.
