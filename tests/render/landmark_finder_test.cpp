@@ -126,6 +126,7 @@ TEST_F(LandmarkFinder, RobotHasNoHumanFaceAClearMessageAndTheModelKeepsNoLandmar
   avatar::AvatarModel robot = loaded("robot_expressive_cc0.glb");
   CorrespondenceOptions options;
   options.cacheDir = std::string(MIMIC_TEST_TMP) + "/landmark_cache_robot";
+  fs::remove_all(options.cacheDir);
   auto resolved = resolveLandmarks(robot, options);
   ASSERT_TRUE(resolved) << resolved.error().message;  // not an error: the driver keeps its fallbacks
   EXPECT_EQ(resolved->source, LandmarkSource::kNone);
@@ -135,6 +136,13 @@ TEST_F(LandmarkFinder, RobotHasNoHumanFaceAClearMessageAndTheModelKeepsNoLandmar
             "render of the avatar (a face that is not human-like, or not facing +Z), so its "
             "landmark vertices cannot be found automatically; give them in a sidecar file "
             "(robot_expressive_cc0.landmarks.json)");
+  EXPECT_TRUE(robot.landmarks.empty());
+  // Remembered: the next load says the same without rendering.
+  auto again = resolveLandmarks(robot, options);
+  ASSERT_TRUE(again);
+  EXPECT_EQ(again->source, LandmarkSource::kNone);
+  EXPECT_FALSE(again->rendered);
+  EXPECT_EQ(again->message.rfind(resolved->message + " (found earlier: ", 0), 0u) << again->message;
   EXPECT_TRUE(robot.landmarks.empty());
 }
 

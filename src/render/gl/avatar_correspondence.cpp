@@ -4,8 +4,11 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 
 #include "avatar/model/landmark_file.h"
+#include "core/atomic_file.h"
 #include "render/gl/gl_context.h"
 
 namespace mimic::render {
@@ -95,6 +98,19 @@ core::Result<Correspondence> resolveLandmarks(avatar::AvatarModel& model,
                            "); finding the landmarks again");
   }
 
+  // An avatar on whose render no face was found before: the message again, no render.
+  const std::string noFacePath = cachePath.empty() ? "" : cachePath.substr(0, cachePath.size() - 5) + ".noface";
+  if (!noFacePath.empty() && fs::exists(noFacePath)) {
+    std::ifstream in(noFacePath);
+    std::stringstream text;
+    text << in.rdbuf();
+    if (!text.str().empty()) {
+      out.path = noFacePath;
+      out.message = text.str() + " (found earlier: " + noFacePath + ")";
+      return out;
+    }
+  }
+
   // 4. Automatically: render, detect, pick.
   const auto start = std::chrono::steady_clock::now();
   auto gl = GlContext::createHidden();
@@ -110,6 +126,15 @@ core::Result<Correspondence> resolveLandmarks(avatar::AvatarModel& model,
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (!found) {
     out.message = found.error().message;
+    // Remembered (same key as the landmarks), so the next run does not render again.
+    if (!noFacePath.empty() && found.error().message.find("finds no face") != std::string::npos) {
+      std::error_code ec;
+      fs::create_directories(fs::path(noFacePath).parent_path(), ec);
+      if (auto written = core::writeFileAtomic(noFacePath, found.error().message); !written)
+        out.warnings.push_back(written.error().message + " (not cached)");
+      else
+        out.path = noFacePath;
+    }
     return out;
   }
   model.landmarks = found->landmarks;

@@ -6,7 +6,8 @@
 //      <cache dir>/landmarks/<content hash>-v<kFinderVersion>.json, cache dir $XDG_CACHE_HOME/mimic
 //      or ~/.cache/mimic, keyed by the hash of the avatar file's bytes so an edited avatar is
 //      solved again; written atomically. A cache that cannot be read, is corrupt or names another
-//      hash is ignored with a warning and replaced.
+//      hash is ignored with a warning and replaced. When the detector found no face, that is
+//      remembered beside it (<hash>-v<version>.noface, the message), so it is not rendered again.
 // resolveLandmarks() fills model.landmarks; when no route applies (no face found on the render,
 // no OpenGL), the model keeps no landmarks and the result's message says why (the avatar driver
 // then keeps its other routes: ARKit names, emotion morphs, head pose).
