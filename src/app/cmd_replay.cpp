@@ -30,8 +30,8 @@ void addRunOptions(CLI::App* cmd, RunOptions& o, bool personRequired) {
   cmd->add_option("--avatar", o.avatar, "glTF/GLB avatar (default: the generated head)");
   cmd->add_option("--avatar-landmarks", o.avatarLandmarks,
                   "The avatar's 68 landmark vertices (JSON, mimic.avatar_landmarks; default: "
-                  "<avatar>.landmarks.json beside it, else found automatically and cached; "
-                  "none: no landmarks, ARKit avatars take the default head's weights by name)");
+                  "<avatar>.landmarks.json beside it, else found automatically and cached). From "
+                  "a file, ARKit avatars are solved on them too, else by name; none: no search");
   cmd->add_option("--dynamics", o.dynamics,
                   "Motion-model parameters from `mimic train-dynamics` (default: the person model's, "
                   "else the shipped config/dynamics_default.json)");
