@@ -52,11 +52,12 @@ int main(int argc, char** argv) {
   cv::imwrite(out + ".png", grid);
   if (argc < 6) return 0;
   const float cx = std::atof(argv[3]), cy = std::atof(argv[4]), half = std::atof(argv[5]);
-  const cv::Rect roi(static_cast<int>(cx - half), static_cast<int>(cy - half), static_cast<int>(2 * half),
-                     static_cast<int>(2 * half));
+  const cv::Rect roi(static_cast<int>(cx - half), static_cast<int>(cy - half),
+                     static_cast<int>(2 * half), static_cast<int>(2 * half));
   const cv::Rect clipped = roi & cv::Rect(0, 0, side, side);
   cv::Mat crop;
-  cv::resize(image(clipped), crop, {800, 800 * clipped.height / clipped.width}, 0, 0, cv::INTER_CUBIC);
+  cv::resize(image(clipped), crop, {800, 800 * clipped.height / clipped.width}, 0, 0,
+             cv::INTER_CUBIC);
   const double scale = 800.0 / clipped.width;
   // MIMIC_ALL_VERTICES=1: hidden vertices too (e.g. on the silhouette, where the depth test of
   // a grazing surface is unreliable).
@@ -73,11 +74,16 @@ int main(int argc, char** argv) {
         // Visible: the vertex is (about) where the depth buffer's surface is.
         const auto surface = (*renderer)->unproject(q[0], q[1], depth.at<float>(py, px));
         const float dz = surface[2] - w[2];
-        if (!allVertices && std::abs(dz) > 0.002f * (model->morphedMeshBounds().max[1] - model->morphedMeshBounds().min[1]) * 5)
+        if (!allVertices &&
+            std::abs(dz) >
+                0.002f * (model->morphedMeshBounds().max[1] - model->morphedMeshBounds().min[1]) *
+                    5)
           continue;
-        const cv::Point at(static_cast<int>((q[0] - clipped.x) * scale), static_cast<int>((q[1] - clipped.y) * scale));
+        const cv::Point at(static_cast<int>((q[0] - clipped.x) * scale),
+                           static_cast<int>((q[1] - clipped.y) * scale));
         cv::circle(crop, at, 3, {0, 0, 255}, cv::FILLED);
-        std::printf("%d/%zu/%zu at crop (%d, %d), render (%.1f, %.1f), world z %.4f\n", m, p, v, at.x, at.y, q[0], q[1], w[2]);
+        std::printf("%d/%zu/%zu at crop (%d, %d), render (%.1f, %.1f), world z %.4f\n", m, p, v,
+                    at.x, at.y, q[0], q[1], w[2]);
         cv::putText(crop, std::to_string(m) + "/" + std::to_string(p) + "/" + std::to_string(v),
                     at + cv::Point(4, -3), cv::FONT_HERSHEY_PLAIN, 0.8, {0, 255, 0});
       }

@@ -2,13 +2,13 @@
 // cache of the automatic correspondence share it. Round trip through the disk, and each bad
 // input's exact message (it must name the file and the entry). The precedence of the routes
 // and the cache are in tests/render/landmark_finder_test.cpp (they need GL).
+#include "avatar/model/landmark_file.h"
+
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
-
-#include "avatar/model/landmark_file.h"
 
 namespace mimic::avatar {
 namespace {
@@ -36,9 +36,11 @@ std::vector<VertexRef> someLandmarks() {
 
 // A valid file's JSON with entry `index` replaced by `entry` (or the list cut to `count`).
 std::string withEntry(int index, const nlohmann::json& entry, int count = 68) {
-  nlohmann::json j = nlohmann::json::parse(formatLandmarkFile({someLandmarks(), "", "hand"}, twoMeshModel()));
+  nlohmann::json j =
+      nlohmann::json::parse(formatLandmarkFile({someLandmarks(), "", "hand"}, twoMeshModel()));
   if (index >= 0) j["landmarks"][index] = entry;
-  while (static_cast<int>(j["landmarks"].size()) > count) j["landmarks"].erase(j["landmarks"].size() - 1);
+  while (static_cast<int>(j["landmarks"].size()) > count)
+    j["landmarks"].erase(j["landmarks"].size() - 1);
   return j.dump();
 }
 
@@ -68,7 +70,8 @@ TEST(LandmarkFile, RoundTripsThroughTheDiskWithMeshesByName) {
   const std::string text((std::istreambuf_iterator<char>(in)), {});
   EXPECT_NE(text.find("\"format\": \"mimic.avatar_landmarks\""), std::string::npos) << text;
   EXPECT_NE(text.find("\"version\": 1"), std::string::npos);
-  EXPECT_NE(text.find("{\"mesh\":\"Head\",\"primitive\":0,\"vertex\":99}"), std::string::npos) << text;
+  EXPECT_NE(text.find("{\"mesh\":\"Head\",\"primitive\":0,\"vertex\":99}"), std::string::npos)
+      << text;
   EXPECT_FALSE(std::filesystem::exists(path + ".partial"));
 }
 
@@ -85,19 +88,24 @@ TEST(LandmarkFile, EachBadInputIsNamedWithItsFileAndEntry) {
   EXPECT_EQ(errorOf(withEntry(-1, {}, 67)),
             "x.landmarks.json: \"landmarks\" has 67 entries, expected 68 (iBUG order)");
   EXPECT_EQ(errorOf(withEntry(5, {{"mesh", "Nose"}, {"vertex", 1}})),
-            "x.landmarks.json: landmarks[5]: no mesh named \"Nose\" in synthetic.glb (meshes: Head, Teeth)");
+            "x.landmarks.json: landmarks[5]: no mesh named \"Nose\" in synthetic.glb (meshes: "
+            "Head, Teeth)");
   EXPECT_EQ(errorOf(withEntry(6, {{"mesh", 2}, {"vertex", 1}})),
             "x.landmarks.json: landmarks[6]: mesh 2 out of range (synthetic.glb has 2 meshes)");
   EXPECT_EQ(errorOf(withEntry(7, {{"mesh", "Head"}, {"primitive", 0}, {"vertex", 100}})),
-            "x.landmarks.json: landmarks[7]: vertex 100 out of range (mesh Head primitive 0 has 100 vertices)");
+            "x.landmarks.json: landmarks[7]: vertex 100 out of range (mesh Head primitive 0 has "
+            "100 vertices)");
   EXPECT_EQ(errorOf(withEntry(8, {{"mesh", "Teeth"}, {"primitive", 2}, {"vertex", 0}})),
             "x.landmarks.json: landmarks[8]: primitive 2 out of range (mesh Teeth has 2)");
   EXPECT_EQ(errorOf(withEntry(9, {{"mesh", "Head"}, {"vertex", -1}})),
-            "x.landmarks.json: landmarks[9]: vertex -1 out of range (mesh Head primitive 0 has 100 vertices)");
-  EXPECT_EQ(errorOf(withEntry(10, {{"mesh", "Head"}})), "x.landmarks.json: landmarks[10]: missing \"vertex\"");
+            "x.landmarks.json: landmarks[9]: vertex -1 out of range (mesh Head primitive 0 has 100 "
+            "vertices)");
+  EXPECT_EQ(errorOf(withEntry(10, {{"mesh", "Head"}})),
+            "x.landmarks.json: landmarks[10]: missing \"vertex\"");
   EXPECT_EQ(errorOf(withEntry(11, 42)),
             "x.landmarks.json: landmarks[11]: expected an object {mesh, primitive, vertex}");
-  const std::string bad = errorOf("{\"format\": \"mimic.avatar_landmarks\", \"version\": 1, \"landmarks\": [");
+  const std::string bad =
+      errorOf("{\"format\": \"mimic.avatar_landmarks\", \"version\": 1, \"landmarks\": [");
   EXPECT_EQ(bad.rfind("x.landmarks.json: not valid JSON (", 0), 0u) << bad;
   EXPECT_NE(bad.find("parse error"), std::string::npos) << bad;  // the parser says where
   EXPECT_EQ(errorOf("{\"format\": \"mimic.avatar_landmarks\", \"version\": 2, \"landmarks\": []}"),

@@ -19,6 +19,8 @@
 // vertex: each point within 0.15 IOD, the mean within 0.08 IOD. dlib's own error on real faces is
 // about 0.05 IOD on average, and the hand picks are good to about 0.02 (0.05 for facecap's chin);
 // measured: see the log line each test prints.
+#include "render/gl/landmark_finder.h"
+
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -30,7 +32,6 @@
 #include "avatar/model/gltf_loader.h"
 #include "avatar/model/landmark_file.h"
 #include "render/gl/avatar_correspondence.h"
-#include "render/gl/landmark_finder.h"
 #include "render_test_support.h"
 
 namespace mimic::render {
@@ -50,7 +51,8 @@ const std::vector<HandPick> kFacecapPicks = {{36, 1205}, {39, 1255}, {42, 1758},
                                              {30, 1331}, {48, 1442}, {54, 1550}, {8, 639}};
 
 float distance(const std::array<float, 3>& a, const std::array<float, 3>& b) {
-  return std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) + (a[2] - b[2]) * (a[2] - b[2]));
+  return std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
+                   (a[2] - b[2]) * (a[2] - b[2]));
 }
 
 const avatar::AvatarModel& loaded(const std::string& file) {
@@ -70,7 +72,8 @@ class LandmarkFinder : public testing::GlTest {
     ASSERT_GT(model.meshes.size(), static_cast<size_t>(kHeadMesh));
     const auto start = std::chrono::steady_clock::now();
     auto found = findLandmarks(model);
-    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     ASSERT_TRUE(found) << found.error().message;
     ASSERT_EQ(found->landmarks.size(), 68u);
     auto hand = [&](int landmark) {
@@ -89,8 +92,8 @@ class LandmarkFinder : public testing::GlTest {
     for (const HandPick& p : picks) {
       const avatar::VertexRef& v = found->landmarks[static_cast<size_t>(p.landmark)];
       const double e = distance(model.worldPosition(v), hand(p.landmark)) / iod;
-      EXPECT_LE(e, 0.15) << file << ": landmark " << p.landmark << " found at vertex " << v.mesh << "/"
-                         << v.primitive << "/" << v.vertex << ", hand-picked " << p.vertex;
+      EXPECT_LE(e, 0.15) << file << ": landmark " << p.landmark << " found at vertex " << v.mesh
+                         << "/" << v.primitive << "/" << v.vertex << ", hand-picked " << p.vertex;
       sum += e;
       worst = std::max(worst, e);
       char item[48];
@@ -128,7 +131,8 @@ TEST_F(LandmarkFinder, RobotHasNoHumanFaceAClearMessageAndTheModelKeepsNoLandmar
   options.cacheDir = std::string(MIMIC_TEST_TMP) + "/landmark_cache_robot";
   fs::remove_all(options.cacheDir);
   auto resolved = resolveLandmarks(robot, options);
-  ASSERT_TRUE(resolved) << resolved.error().message;  // not an error: the driver keeps its fallbacks
+  ASSERT_TRUE(resolved)
+      << resolved.error().message;  // not an error: the driver keeps its fallbacks
   EXPECT_EQ(resolved->source, LandmarkSource::kNone);
   EXPECT_TRUE(resolved->rendered);
   EXPECT_EQ(resolved->message,
@@ -164,7 +168,8 @@ std::vector<avatar::VertexRef> handLandmarks() {
 bool same(const std::vector<avatar::VertexRef>& a, const std::vector<avatar::VertexRef>& b) {
   if (a.size() != b.size()) return false;
   for (size_t i = 0; i < a.size(); ++i)
-    if (a[i].mesh != b[i].mesh || a[i].primitive != b[i].primitive || a[i].vertex != b[i].vertex) return false;
+    if (a[i].mesh != b[i].mesh || a[i].primitive != b[i].primitive || a[i].vertex != b[i].vertex)
+      return false;
   return true;
 }
 
@@ -191,7 +196,8 @@ TEST(AvatarCorrespondence, FileBeforeSidecarBeforeAutomatic) {
   const std::string rpm = copyAvatar(kAvatars + "rpm_brunette_arkit.glb", dir + "/rpm", "anna.glb");
   avatar::AvatarModel model = loaded("rpm_brunette_arkit.glb");
   model.sourcePath = rpm;
-  ASSERT_TRUE(avatar::writeLandmarkFile(dir + "/rpm/anna.landmarks.json", {handLandmarks(), "", "hand"}, model));
+  ASSERT_TRUE(avatar::writeLandmarkFile(dir + "/rpm/anna.landmarks.json",
+                                        {handLandmarks(), "", "hand"}, model));
   auto r2 = resolveLandmarks(model, options);
   ASSERT_TRUE(r2) << r2.error().message;
   EXPECT_EQ(r2->source, LandmarkSource::kSidecar);
@@ -216,10 +222,11 @@ TEST(AvatarCorrespondence, FileBeforeSidecarBeforeAutomatic) {
   model.landmarks.clear();  // as loaded: landmarks in the model mean "from the file"
   auto bad = resolveLandmarks(model, options);
   ASSERT_FALSE(bad);
-  EXPECT_EQ(bad.error().message, dir + "/given.json: landmarks[3]: vertex 999999 out of range (mesh "
-                                       "Wolf3D_Head primitive 0 has " +
-                                       std::to_string(model.meshes[kHeadMesh].primitives[0].vertexCount()) +
-                                       " vertices)");
+  EXPECT_EQ(bad.error().message,
+            dir +
+                "/given.json: landmarks[3]: vertex 999999 out of range (mesh "
+                "Wolf3D_Head primitive 0 has " +
+                std::to_string(model.meshes[kHeadMesh].primitives[0].vertexCount()) + " vertices)");
   options.sidecarPath = dir + "/nosuch.json";
   model.landmarks.clear();
   auto missing = resolveLandmarks(model, options);
@@ -241,7 +248,8 @@ TEST(AvatarCorrespondence, FileBeforeSidecarBeforeAutomatic) {
 TEST(AvatarCorrespondence, CacheIsReadOnTheSecondLoadRenewedForAnEditedFileAndACorruptOne) {
   const std::string dir = std::string(MIMIC_TEST_TMP) + "/correspondence_cache";
   fs::remove_all(dir);  // no cache left by an earlier run
-  const std::string avatarPath = copyAvatar(kAvatars + "facecap_meshopt.glb", dir + "/avatar", "face.glb");
+  const std::string avatarPath =
+      copyAvatar(kAvatars + "facecap_meshopt.glb", dir + "/avatar", "face.glb");
   CorrespondenceOptions options;
   options.cacheDir = dir + "/cache";
   avatar::AvatarModel model = loaded("facecap_meshopt.glb");
@@ -278,15 +286,18 @@ TEST(AvatarCorrespondence, CacheIsReadOnTheSecondLoadRenewedForAnEditedFileAndAC
   EXPECT_TRUE(fs::exists(edited->path));
 
   // A corrupt cache is ignored with a warning, solved again and rewritten.
-  { std::ofstream(edited->path, std::ios::trunc) << "{\"format\": \"mimic.avatar_landmarks\", \"vers"; }
+  {
+    std::ofstream(edited->path, std::ios::trunc)
+        << "{\"format\": \"mimic.avatar_landmarks\", \"vers";
+  }
   model.landmarks.clear();
   auto corrupt = resolveLandmarks(model, options);
   ASSERT_TRUE(corrupt) << corrupt.error().message;
   EXPECT_EQ(corrupt->source, LandmarkSource::kDetected);
   EXPECT_TRUE(corrupt->rendered);
   ASSERT_EQ(corrupt->warnings.size(), 1u);
-  EXPECT_EQ(corrupt->warnings[0].rfind("ignoring the landmark cache " + edited->path + " (" + edited->path +
-                                           ": not valid JSON (",
+  EXPECT_EQ(corrupt->warnings[0].rfind("ignoring the landmark cache " + edited->path + " (" +
+                                           edited->path + ": not valid JSON (",
                                        0),
             0u)
       << corrupt->warnings[0];
@@ -304,8 +315,9 @@ TEST(AvatarCorrespondence, CacheIsReadOnTheSecondLoadRenewedForAnEditedFileAndAC
   ASSERT_TRUE(mismatch);
   EXPECT_EQ(mismatch->source, LandmarkSource::kDetected);
   ASSERT_EQ(mismatch->warnings.size(), 1u);
-  EXPECT_NE(mismatch->warnings[0].find("it is for another avatar file, hash fnv1a64:0000000000000000"),
-            std::string::npos)
+  EXPECT_NE(
+      mismatch->warnings[0].find("it is for another avatar file, hash fnv1a64:0000000000000000"),
+      std::string::npos)
       << mismatch->warnings[0];
 }
 
@@ -315,7 +327,9 @@ TEST(AvatarCorrespondence, DefaultCacheDirFollowsXdg) {
   setenv("XDG_CACHE_HOME", "/tmp/xdg-test", 1);
   EXPECT_EQ(defaultCacheDir(), "/tmp/xdg-test/mimic");
   unsetenv("XDG_CACHE_HOME");
-  if (const char* home = std::getenv("HOME")) EXPECT_EQ(defaultCacheDir(), std::string(home) + "/.cache/mimic");
+  if (const char* home = std::getenv("HOME")) {
+    EXPECT_EQ(defaultCacheDir(), std::string(home) + "/.cache/mimic");
+  }
   if (saved) setenv("XDG_CACHE_HOME", keep.c_str(), 1);
   EXPECT_EQ(landmarkCachePath("/c", "fnv1a64:0123456789abcdef"),
             "/c/landmarks/fnv1a64-0123456789abcdef-v" + std::to_string(kFinderVersion) + ".json");

@@ -16,7 +16,8 @@ constexpr int kLandmarkCount = 68;
 std::string meshList(const AvatarModel& model) {
   std::string s;
   for (size_t i = 0; i < model.meshes.size() && i < 12; ++i)
-    s += (i ? ", " : "") + (model.meshes[i].name.empty() ? "#" + std::to_string(i) : model.meshes[i].name);
+    s += (i ? ", " : "") +
+         (model.meshes[i].name.empty() ? "#" + std::to_string(i) : model.meshes[i].name);
   if (model.meshes.size() > 12) s += ", ...";
   return s;
 }
@@ -40,8 +41,9 @@ core::Result<VertexRef> parseEntry(const nlohmann::json& e, const std::string& w
   } else if (mesh.is_number_integer()) {
     const int64_t i = mesh.get<int64_t>();
     if (i < 0 || i >= static_cast<int64_t>(model.meshes.size()))
-      return core::fail(where + ": mesh " + std::to_string(i) + " out of range (" + model.sourcePath +
-                        " has " + std::to_string(model.meshes.size()) + " meshes)");
+      return core::fail(where + ": mesh " + std::to_string(i) + " out of range (" +
+                        model.sourcePath + " has " + std::to_string(model.meshes.size()) +
+                        " meshes)");
     v.mesh = static_cast<int>(i);
   } else {
     return core::fail(where + ": \"mesh\" must be a mesh name or index");
@@ -50,23 +52,25 @@ core::Result<VertexRef> parseEntry(const nlohmann::json& e, const std::string& w
   const std::string meshName = m.name.empty() ? "#" + std::to_string(v.mesh) : m.name;
   v.primitive = 0;
   if (e.contains("primitive")) {
-    if (!e.at("primitive").is_number_integer()) return core::fail(where + ": \"primitive\" must be an integer");
+    if (!e.at("primitive").is_number_integer())
+      return core::fail(where + ": \"primitive\" must be an integer");
     const int64_t p = e.at("primitive").get<int64_t>();
     if (p < 0 || p >= static_cast<int64_t>(m.primitives.size()))
-      return core::fail(where + ": primitive " + std::to_string(p) + " out of range (mesh " + meshName +
-                        " has " + std::to_string(m.primitives.size()) + ")");
+      return core::fail(where + ": primitive " + std::to_string(p) + " out of range (mesh " +
+                        meshName + " has " + std::to_string(m.primitives.size()) + ")");
     v.primitive = static_cast<int>(p);
   } else if (m.primitives.empty()) {
     return core::fail(where + ": mesh " + meshName + " has no primitives");
   }
   if (!e.contains("vertex")) return core::fail(where + ": missing \"vertex\"");
-  if (!e.at("vertex").is_number_integer()) return core::fail(where + ": \"vertex\" must be an integer");
+  if (!e.at("vertex").is_number_integer())
+    return core::fail(where + ": \"vertex\" must be an integer");
   const int64_t vertex = e.at("vertex").get<int64_t>();
   const size_t count = m.primitives[static_cast<size_t>(v.primitive)].vertexCount();
   if (vertex < 0 || vertex >= static_cast<int64_t>(count))
-    return core::fail(where + ": vertex " + std::to_string(vertex) + " out of range (mesh " + meshName +
-                      " primitive " + std::to_string(v.primitive) + " has " + std::to_string(count) +
-                      " vertices)");
+    return core::fail(where + ": vertex " + std::to_string(vertex) + " out of range (mesh " +
+                      meshName + " primitive " + std::to_string(v.primitive) + " has " +
+                      std::to_string(count) + " vertices)");
   v.vertex = static_cast<uint32_t>(vertex);
   return v;
 }
@@ -94,17 +98,20 @@ core::Result<LandmarkFile> parseLandmarkFile(const std::string& text, const std:
   if (!j.contains("version") || !j.at("version").is_number_integer())
     return core::fail(name + ": missing integer \"version\"");
   if (const int64_t version = j.at("version").get<int64_t>(); version != kLandmarkFileVersion)
-    return core::fail(name + ": version " + std::to_string(version) + " is not supported (this mimic reads version " +
+    return core::fail(name + ": version " + std::to_string(version) +
+                      " is not supported (this mimic reads version " +
                       std::to_string(kLandmarkFileVersion) + ")");
   LandmarkFile out;
-  if (j.contains("avatar_hash") && j.at("avatar_hash").is_string()) out.avatarHash = j.at("avatar_hash").get<std::string>();
-  if (j.contains("source") && j.at("source").is_string()) out.source = j.at("source").get<std::string>();
+  if (j.contains("avatar_hash") && j.at("avatar_hash").is_string())
+    out.avatarHash = j.at("avatar_hash").get<std::string>();
+  if (j.contains("source") && j.at("source").is_string())
+    out.source = j.at("source").get<std::string>();
   if (!j.contains("landmarks") || !j.at("landmarks").is_array())
     return core::fail(name + ": missing array \"landmarks\"");
   const nlohmann::json& list = j.at("landmarks");
   if (list.size() != kLandmarkCount)
-    return core::fail(name + ": \"landmarks\" has " + std::to_string(list.size()) + " entries, expected " +
-                      std::to_string(kLandmarkCount) + " (iBUG order)");
+    return core::fail(name + ": \"landmarks\" has " + std::to_string(list.size()) +
+                      " entries, expected " + std::to_string(kLandmarkCount) + " (iBUG order)");
   for (size_t i = 0; i < list.size(); ++i) {
     auto v = parseEntry(list[i], name + ": landmarks[" + std::to_string(i) + "]", model);
     if (!v) return std::unexpected(v.error());
@@ -133,8 +140,10 @@ std::string formatLandmarkFile(const LandmarkFile& file, const AvatarModel& mode
     const std::string& name = model.meshes.at(static_cast<size_t>(v.mesh)).name;
     int same = 0;
     for (const Mesh& m : model.meshes) same += m.name == name;
-    if (!name.empty() && same == 1) e["mesh"] = name;
-    else e["mesh"] = v.mesh;
+    if (!name.empty() && same == 1)
+      e["mesh"] = name;
+    else
+      e["mesh"] = v.mesh;
     e["primitive"] = v.primitive;
     e["vertex"] = v.vertex;
     list.push_back(std::move(e));
@@ -152,7 +161,8 @@ std::string formatLandmarkFile(const LandmarkFile& file, const AvatarModel& mode
       continue;
     }
     s += "[\n";
-    for (size_t i = 0; i < value.size(); ++i) s += "    " + value[i].dump() + (i + 1 < value.size() ? ",\n" : "\n");
+    for (size_t i = 0; i < value.size(); ++i)
+      s += "    " + value[i].dump() + (i + 1 < value.size() ? ",\n" : "\n");
     s += "  ]";
   }
   return s + "\n}\n";

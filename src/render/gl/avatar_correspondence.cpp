@@ -15,18 +15,25 @@ namespace mimic::render {
 
 const char* toString(LandmarkSource source) {
   switch (source) {
-    case LandmarkSource::kNone: return "none";
-    case LandmarkSource::kFile: return "file";
-    case LandmarkSource::kSidecar: return "sidecar";
-    case LandmarkSource::kCache: return "cache";
-    case LandmarkSource::kDetected: return "detected";
+    case LandmarkSource::kNone:
+      return "none";
+    case LandmarkSource::kFile:
+      return "file";
+    case LandmarkSource::kSidecar:
+      return "sidecar";
+    case LandmarkSource::kCache:
+      return "cache";
+    case LandmarkSource::kDetected:
+      return "detected";
   }
   return "?";
 }
 
 std::string defaultCacheDir() {
-  if (const char* xdg = std::getenv("XDG_CACHE_HOME"); xdg && *xdg) return std::string(xdg) + "/mimic";
-  if (const char* home = std::getenv("HOME"); home && *home) return std::string(home) + "/.cache/mimic";
+  if (const char* xdg = std::getenv("XDG_CACHE_HOME"); xdg && *xdg)
+    return std::string(xdg) + "/mimic";
+  if (const char* home = std::getenv("HOME"); home && *home)
+    return std::string(home) + "/.cache/mimic";
   return "";
 }
 
@@ -57,7 +64,8 @@ core::Result<Correspondence> resolveLandmarks(avatar::AvatarModel& model,
   std::string sidecar = options.sidecarPath;
   if (!sidecar.empty() && !fs::exists(sidecar))
     return core::fail(sidecar + ": landmark file not found");
-  if (sidecar.empty() && !model.sourcePath.empty() && fs::exists(avatar::sidecarPathFor(model.sourcePath)))
+  if (sidecar.empty() && !model.sourcePath.empty() &&
+      fs::exists(avatar::sidecarPathFor(model.sourcePath)))
     sidecar = avatar::sidecarPathFor(model.sourcePath);
   if (!sidecar.empty()) {
     auto file = avatar::readLandmarkFile(sidecar, model);
@@ -89,7 +97,8 @@ core::Result<Correspondence> resolveLandmarks(avatar::AvatarModel& model,
       model.landmarks = cached->landmarks;
       out.source = LandmarkSource::kCache;
       out.path = cachePath;
-      out.message = name + ": landmark vertices found automatically earlier, read from the cache " + cachePath;
+      out.message = name + ": landmark vertices found automatically earlier, read from the cache " +
+                    cachePath;
       return out;
     }
     out.warnings.push_back("ignoring the landmark cache " + cachePath + " (" +
@@ -99,7 +108,8 @@ core::Result<Correspondence> resolveLandmarks(avatar::AvatarModel& model,
   }
 
   // An avatar on whose render no face was found before: the message again, no render.
-  const std::string noFacePath = cachePath.empty() ? "" : cachePath.substr(0, cachePath.size() - 5) + ".noface";
+  const std::string noFacePath =
+      cachePath.empty() ? "" : cachePath.substr(0, cachePath.size() - 5) + ".noface";
   if (!noFacePath.empty() && fs::exists(noFacePath)) {
     std::ifstream in(noFacePath);
     std::stringstream text;
@@ -115,8 +125,10 @@ core::Result<Correspondence> resolveLandmarks(avatar::AvatarModel& model,
   const auto start = std::chrono::steady_clock::now();
   auto gl = GlContext::createHidden();
   if (!gl) {
-    out.message = name + ": no landmark vertices (none in the file, no sidecar), and they cannot be "
-                  "found automatically without OpenGL: " + gl.error().message;
+    out.message = name +
+                  ": no landmark vertices (none in the file, no sidecar), and they cannot be "
+                  "found automatically without OpenGL: " +
+                  gl.error().message;
     return out;
   }
   (*gl)->makeCurrent();
@@ -140,11 +152,13 @@ core::Result<Correspondence> resolveLandmarks(avatar::AvatarModel& model,
   model.landmarks = found->landmarks;
   out.source = LandmarkSource::kDetected;
   char took[160];
-  std::snprintf(took, sizeof took, "%.2f s: dlib models %.2f, renders %.2f, detection %.2f, picking %.2f",
-                out.seconds, found->loadSeconds, found->renderSeconds, found->detectSeconds, found->pickSeconds);
+  std::snprintf(took, sizeof took,
+                "%.2f s: dlib models %.2f, renders %.2f, detection %.2f, picking %.2f", out.seconds,
+                found->loadSeconds, found->renderSeconds, found->detectSeconds, found->pickSeconds);
   out.message = name + ": landmark vertices found automatically on a frontal render (" + took + ")";
   if (!cachePath.empty()) {
-    avatar::LandmarkFile file{model.landmarks, hash, "detected (finder v" + std::to_string(kFinderVersion) + ")"};
+    avatar::LandmarkFile file{model.landmarks, hash,
+                              "detected (finder v" + std::to_string(kFinderVersion) + ")"};
     if (auto written = avatar::writeLandmarkFile(cachePath, file, model); !written) {
       out.warnings.push_back(written.error().message + " (landmarks not cached)");
     } else {

@@ -37,7 +37,8 @@ const char* toString(LandmarkSource source);  // "none", "file", "sidecar", "cac
 inline constexpr const char* kNoLandmarks = "none";
 
 struct CorrespondenceOptions {
-  std::string sidecarPath;  // given by hand, or kNoLandmarks; empty: "<avatar>.landmarks.json" when it exists
+  std::string sidecarPath;  // given by hand, or kNoLandmarks; empty: "<avatar>.landmarks.json" when
+                            // it exists
   std::string cacheDir;     // empty: defaultCacheDir()
   bool detect = true;       // false: no automatic route (and no cache)
   LandmarkSearchOptions search;
@@ -45,10 +46,10 @@ struct CorrespondenceOptions {
 
 struct Correspondence {
   LandmarkSource source = LandmarkSource::kNone;
-  std::string path;      // the sidecar or cache file read or written ("" for kFile / kNone)
-  bool rendered = false; // the automatic route ran (a render and a detection happened)
-  double seconds = 0;    // time spent in the automatic route
-  std::string message;   // one line for the log: where the landmarks come from, or why none
+  std::string path;       // the sidecar or cache file read or written ("" for kFile / kNone)
+  bool rendered = false;  // the automatic route ran (a render and a detection happened)
+  double seconds = 0;     // time spent in the automatic route
+  std::string message;    // one line for the log: where the landmarks come from, or why none
   std::vector<std::string> warnings;  // ignored cache, cache not written
 };
 

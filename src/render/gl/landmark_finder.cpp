@@ -17,7 +17,8 @@ constexpr int kLandmarks = 68;
 constexpr int kSilhouetteSearchPx = 8;  // jaw-line points on the background: nearest covered pixel
 
 bool namedLikeEyesOrMouthInside(std::string name) {
-  std::transform(name.begin(), name.end(), name.begin(), [](unsigned char c) { return std::tolower(c); });
+  std::transform(name.begin(), name.end(), name.begin(),
+                 [](unsigned char c) { return std::tolower(c); });
   for (const char* part : {"eye", "teeth", "tooth", "tongue", "lash", "cornea", "iris", "pupil"})
     if (name.find(part) != std::string::npos) return true;
   return false;
@@ -28,7 +29,8 @@ struct Candidate {
   std::array<float, 3> world;
 };
 
-std::vector<Candidate> candidates(const avatar::AvatarModel& model, const std::vector<int>& meshes) {
+std::vector<Candidate> candidates(const avatar::AvatarModel& model,
+                                  const std::vector<int>& meshes) {
   std::vector<Candidate> out;
   for (int m : meshes) {
     const avatar::Node* node = model.nodeOfMesh(m);
@@ -37,9 +39,9 @@ std::vector<Candidate> candidates(const avatar::AvatarModel& model, const std::v
     for (size_t p = 0; p < prims.size(); ++p)
       for (size_t v = 0; v < prims[p].vertexCount(); ++v)
         out.push_back({{m, static_cast<int>(p), static_cast<uint32_t>(v)},
-                       avatar::transformPoint(node->world, {prims[p].positions[3 * v],
-                                                            prims[p].positions[3 * v + 1],
-                                                            prims[p].positions[3 * v + 2]})});
+                       avatar::transformPoint(
+                           node->world, {prims[p].positions[3 * v], prims[p].positions[3 * v + 1],
+                                         prims[p].positions[3 * v + 2]})});
   }
   return out;
 }
@@ -93,7 +95,8 @@ core::Result<FoundLandmarks> findLandmarks(const avatar::AvatarModel& model,
   auto clock = std::chrono::steady_clock::now();
   FoundLandmarks out;
   const std::vector<Candidate> skin = candidates(model, skinMeshes(model));
-  if (skin.empty()) return core::fail(model.sourcePath + ": no mesh vertices to place landmarks on");
+  if (skin.empty())
+    return core::fail(model.sourcePath + ": no mesh vertices to place landmarks on");
   core::TrackerConfig trackerConfig;
   trackerConfig.landmarkModel = options.predictorPath;
   auto tracker = analysis::FaceTracker::create(trackerConfig);
@@ -118,10 +121,12 @@ core::Result<FoundLandmarks> findLandmarks(const avatar::AvatarModel& model,
   const analysis::FaceObservation face = (*tracker)->track(out.render, 0, 0);
   out.detectSeconds = secondsSince(clock);
   if (face.status != analysis::TrackStatus::kOk)
-    return core::fail(name + ": the 68-point face detector finds no face on a frontal render of "
+    return core::fail(name +
+                      ": the 68-point face detector finds no face on a frontal render of "
                       "the avatar (a face that is not human-like, or not facing +Z), so its "
                       "landmark vertices cannot be found automatically; give them in a sidecar "
-                      "file (" + name.substr(0, name.rfind('.')) + ".landmarks.json)");
+                      "file (" +
+                      name.substr(0, name.rfind('.')) + ".landmarks.json)");
   out.detectedPx = face.landmarksPx;
 
   double snap = 0;
@@ -152,7 +157,8 @@ core::Result<FoundLandmarks> findLandmarks(const avatar::AvatarModel& model,
       float nearest = std::numeric_limits<float>::max();
       for (const Candidate& c : skin) {
         const auto q = (*faceRenderer)->project(c.world);
-        const float d = (q[0] - 0.5f - p.x) * (q[0] - 0.5f - p.x) + (q[1] - 0.5f - p.y) * (q[1] - 0.5f - p.y);
+        const float d =
+            (q[0] - 0.5f - p.x) * (q[0] - 0.5f - p.x) + (q[1] - 0.5f - p.y) * (q[1] - 0.5f - p.y);
         if (d < nearest) nearest = d, chosen = &c;
       }
     }
