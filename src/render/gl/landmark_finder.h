@@ -12,8 +12,9 @@
 // skin vertex; points on the silhouette (the jaw line) whose pixel is background take the
 // nearest covered pixel within a few pixels.
 //
-// Requires a current OpenGL 3.3 context (GlContext) on the calling thread. Costs one render, a
-// depth read and one face detection (about a second with Mesa's software renderer).
+// Requires a current OpenGL 3.3 context (GlContext) on the calling thread. Costs loading dlib's
+// models, two renders, a depth read and one face detection: 1.3-4 s with Mesa's software
+// renderer on a busy 2-core machine, mostly the model loading and the renders' uploads.
 // Thread safety: re-entrant (no shared state) on the context's thread.
 #pragma once
 
