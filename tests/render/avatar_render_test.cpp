@@ -44,6 +44,9 @@ class DefaultHeadRender : public GlTest {
     model_ = std::move(*m);
     RenderOptions options;
     options.margin = 0.8f;  // the face fills the frame
+    // The goldens were drawn with 4x MSAA; the default is off on a software renderer (what
+    // llvmpipe gives here), whose image differs at every edge (mean ~0.4 on these goldens).
+    options.msaaSamples = 4;
     auto r = AvatarRenderer::create(model_, kGoldenSize, options);
     ASSERT_TRUE(r) << r.error().message;
     renderer_ = std::move(*r);

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <glm/glm.hpp>
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtc/type_ptr.hpp>
@@ -14,6 +15,7 @@
 #include <vector>
 
 #include "render/gl/avatar_shaders.h"
+#include "render/gl/cpu_morph.h"
 #include "render/gl/gl_library.h"
 
 namespace mimic::render {
@@ -26,13 +28,20 @@ struct AvatarRenderer::Impl {
     std::vector<int> targetChannels;  // channel of each local target
     int material = -1;
     glm::mat4 world{1};
+    std::unique_ptr<PrimitiveMorpher> morpher;  // CPU path: buffers[0] = interleaved pos+normal
   };
   std::vector<Draw> draws;
   std::vector<avatar::Material> materials;
   std::vector<GLuint> textures;
   GLuint program = 0, backgroundProgram = 0, emptyVao = 0;
-  GLuint msFbo = 0, msColor = 0, msDepth = 0, resolveFbo = 0, resolveColor = 0;
+  // drawFbo has the colour and depth buffers (multisampled when samples > 1, then resolved into
+  // resolveFbo; without MSAA, resolveFbo is 0 and the image is read from drawFbo).
+  GLuint drawFbo = 0, drawColor = 0, drawDepth = 0, resolveFbo = 0, resolveColor = 0;
   RenderOptions options;
+  bool cpuMorph = false;
+  int samples = 1;
+  std::string rendererName;
+  std::vector<float> blended;  // CPU path scratch: one primitive's interleaved vertices
   glm::vec3 centre{0}, pivot{0};
   float radius = 1;
   glm::mat4 view{1}, proj{1}, headMatrix{1};
@@ -57,20 +66,24 @@ avatar::Material defaultMaterial() {
 }  // namespace
 
 void AvatarRenderer::Impl::makeFramebuffers(cv::Size size) {
-  GLint maxSamples = 0;
-  glGetIntegerv(GL_MAX_SAMPLES, &maxSamples);
-  const int samples = std::min(options.msaaSamples, static_cast<int>(maxSamples));
-  glGenFramebuffers(1, &msFbo);
-  glGenRenderbuffers(1, &msColor);
-  glGenRenderbuffers(1, &msDepth);
-  glBindRenderbuffer(GL_RENDERBUFFER, msColor);
-  glRenderbufferStorageMultisample(GL_RENDERBUFFER, samples, GL_RGBA8, size.width, size.height);
-  glBindRenderbuffer(GL_RENDERBUFFER, msDepth);
-  glRenderbufferStorageMultisample(GL_RENDERBUFFER, samples, GL_DEPTH_COMPONENT24, size.width,
+  // samples == 1: plain renderbuffers (storage with 0 samples), no resolve blit.
+  const GLsizei storageSamples = samples > 1 ? samples : 0;
+  glGenFramebuffers(1, &drawFbo);
+  glGenRenderbuffers(1, &drawColor);
+  glGenRenderbuffers(1, &drawDepth);
+  glBindRenderbuffer(GL_RENDERBUFFER, drawColor);
+  glRenderbufferStorageMultisample(GL_RENDERBUFFER, storageSamples, GL_RGBA8, size.width,
                                    size.height);
-  glBindFramebuffer(GL_FRAMEBUFFER, msFbo);
-  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, msColor);
-  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, msDepth);
+  glBindRenderbuffer(GL_RENDERBUFFER, drawDepth);
+  glRenderbufferStorageMultisample(GL_RENDERBUFFER, storageSamples, GL_DEPTH_COMPONENT24,
+                                   size.width, size.height);
+  glBindFramebuffer(GL_FRAMEBUFFER, drawFbo);
+  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, drawColor);
+  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, drawDepth);
+  if (samples <= 1) {
+    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    return;
+  }
   glGenFramebuffers(1, &resolveFbo);
   glGenRenderbuffers(1, &resolveColor);
   glBindRenderbuffer(GL_RENDERBUFFER, resolveColor);
@@ -81,11 +94,20 @@ void AvatarRenderer::Impl::makeFramebuffers(cv::Size size) {
 }
 
 void AvatarRenderer::Impl::freeFramebuffers() {
-  glDeleteFramebuffers(1, &msFbo);
-  glDeleteFramebuffers(1, &resolveFbo);
-  glDeleteRenderbuffers(1, &msColor);
-  glDeleteRenderbuffers(1, &msDepth);
+  glDeleteFramebuffers(1, &drawFbo);
+  glDeleteFramebuffers(1, &resolveFbo);  // 0 is silently ignored
+  glDeleteRenderbuffers(1, &drawColor);
+  glDeleteRenderbuffers(1, &drawDepth);
   glDeleteRenderbuffers(1, &resolveColor);
+  drawFbo = drawColor = drawDepth = resolveFbo = resolveColor = 0;
+}
+
+bool isSoftwareRenderer() {
+  const auto* name = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
+  if (!name) return false;
+  for (const char* software : {"llvmpipe", "softpipe", "swrast"})
+    if (std::strstr(name, software)) return true;
+  return false;
 }
 
 AvatarRenderer::AvatarRenderer(std::unique_ptr<Impl> impl, cv::Size size)
@@ -117,6 +139,15 @@ core::Result<std::unique_ptr<AvatarRenderer>> AvatarRenderer::create(
   impl->backgroundProgram = *background;
   glGenVertexArrays(1, &impl->emptyVao);
   impl->materials = model.materials;
+  const auto* rendererName = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
+  impl->rendererName = rendererName ? rendererName : "unknown renderer";
+  const bool software = isSoftwareRenderer();
+  impl->cpuMorph = options.morph == MorphPath::kCpu || (options.morph == MorphPath::kAuto && software);
+  GLint maxSamples = 1;
+  glGetIntegerv(GL_MAX_SAMPLES, &maxSamples);
+  const int wanted = options.msaaSamples == RenderOptions::kAutoSamples ? (software ? 1 : 4)
+                                                                        : options.msaaSamples;
+  impl->samples = std::clamp(wanted, 1, std::max(1, static_cast<int>(maxSamples)));
 
   for (const auto& t : model.textures) {
     GLuint tex = 0;
@@ -159,15 +190,28 @@ core::Result<std::unique_ptr<AvatarRenderer>> AvatarRenderer::create(
         glEnableVertexAttribArray(slot);
         glVertexAttribPointer(slot, components, GL_FLOAT, GL_FALSE, 0, nullptr);
       };
-      attribute(0, p.positions, 3, {0, 0, 0, 1});
-      attribute(1, p.normals, 3, {0, 0, 1, 0});
+      if (impl->cpuMorph && !p.targets.empty()) {
+        // Positions and normals interleaved in one dynamic buffer, rewritten by render().
+        d.morpher = std::make_unique<PrimitiveMorpher>(p);
+        const std::vector<float>& rest = d.morpher->rest();
+        glBindBuffer(GL_ARRAY_BUFFER, d.buffers[0]);
+        glBufferData(GL_ARRAY_BUFFER, rest.size() * sizeof(float), rest.data(), GL_DYNAMIC_DRAW);
+        for (int slot : {0, 1}) {
+          glEnableVertexAttribArray(slot);
+          glVertexAttribPointer(slot, 3, GL_FLOAT, GL_FALSE, 6 * sizeof(float),
+                                reinterpret_cast<const void*>(slot * 3 * sizeof(float)));
+        }
+      } else {
+        attribute(0, p.positions, 3, {0, 0, 0, 1});
+        attribute(1, p.normals, 3, {0, 0, 1, 0});
+      }
       attribute(2, p.uvs, 2, {0, 0, 0, 0});
       attribute(3, p.colors, 4, {1, 1, 1, 1});
       glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, d.buffers[4]);
       glBufferData(GL_ELEMENT_ARRAY_BUFFER, p.indices.size() * sizeof(uint32_t), p.indices.data(),
                    GL_STATIC_DRAW);
       glBindVertexArray(0);
-      if (!p.targets.empty()) {
+      if (!p.targets.empty() && !d.morpher) {
         const size_t texels = p.targets.size() * 2 * p.vertexCount();
         if (texels > static_cast<size_t>(maxTexels))
           return core::fail(model.sourcePath + ": mesh " + mesh.name + " has " +
@@ -191,7 +235,7 @@ core::Result<std::unique_ptr<AvatarRenderer>> AvatarRenderer::create(
         glTexBuffer(GL_TEXTURE_BUFFER, GL_RGB32F, d.deltaBuffer);
         glBindBuffer(GL_TEXTURE_BUFFER, 0);
       }
-      impl->draws.push_back(d);
+      impl->draws.push_back(std::move(d));
     }
   }
 
@@ -203,8 +247,9 @@ core::Result<std::unique_ptr<AvatarRenderer>> AvatarRenderer::create(
   // The head turns about a point low in the head, towards the back (roughly the top of the neck).
   impl->pivot = glm::vec3(impl->centre.x, lo.y + 0.3f * (hi.y - lo.y), impl->centre.z - 0.15f * (hi.z - lo.z));
   impl->makeFramebuffers(size);
-  if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
-    glBindFramebuffer(GL_FRAMEBUFFER, impl->msFbo);
+  for (GLuint fbo : {impl->drawFbo, impl->resolveFbo}) {
+    if (fbo == 0) continue;
+    glBindFramebuffer(GL_FRAMEBUFFER, fbo);
     const GLenum status = glCheckFramebufferStatus(GL_FRAMEBUFFER);
     glBindFramebuffer(GL_FRAMEBUFFER, 0);
     if (status != GL_FRAMEBUFFER_COMPLETE)
@@ -218,6 +263,12 @@ void AvatarRenderer::resize(cv::Size size) {
   impl_->freeFramebuffers();
   impl_->makeFramebuffers(size);
   size_ = size;
+}
+
+std::string AvatarRenderer::describe() const {
+  return std::string(impl_->cpuMorph ? "morphs on the CPU" : "morphs on the GPU") + ", " +
+         (impl_->samples > 1 ? std::to_string(impl_->samples) + "x MSAA" : "no MSAA") + " (" +
+         impl_->rendererName + ")";
 }
 
 cv::Mat AvatarRenderer::render(std::span<const float> weights, const HeadRotation& head) {
@@ -241,7 +292,7 @@ void AvatarRenderer::render(std::span<const float> weights, const HeadRotation& 
   r = glm::rotate(r, head.rollRad, glm::vec3(0, 0, 1));
   m.headMatrix = glm::translate(glm::mat4(1), m.pivot) * r * glm::translate(glm::mat4(1), -m.pivot);
 
-  glBindFramebuffer(GL_FRAMEBUFFER, m.msFbo);
+  glBindFramebuffer(GL_FRAMEBUFFER, m.drawFbo);
   glViewport(0, 0, size_.width, size_.height);
   glDisable(GL_BLEND);
   glClearColor(0.1f, 0.1f, 0.12f, 1);
@@ -274,7 +325,11 @@ void AvatarRenderer::render(std::span<const float> weights, const HeadRotation& 
         glDepthMask(GL_FALSE);
       }
       active.clear();
-      for (size_t t = 0; t < d.targetChannels.size(); ++t) {
+      if (d.morpher && d.morpher->blend(weights, m.blended)) {
+        glBindBuffer(GL_ARRAY_BUFFER, d.buffers[0]);
+        glBufferSubData(GL_ARRAY_BUFFER, 0, m.blended.size() * sizeof(float), m.blended.data());
+      }
+      for (size_t t = 0; t < d.targetChannels.size(); ++t) {  // empty on the CPU path
         const int c = d.targetChannels[t];
         const float w = c >= 0 && c < static_cast<int>(weights.size()) ? weights[c] : 0.0f;
         if (w != 0.0f) active.push_back({w, static_cast<int>(t)});
@@ -318,11 +373,13 @@ void AvatarRenderer::render(std::span<const float> weights, const HeadRotation& 
     glDisable(GL_BLEND);
   }
   glBindVertexArray(0);
-  glBindFramebuffer(GL_READ_FRAMEBUFFER, m.msFbo);
-  glBindFramebuffer(GL_DRAW_FRAMEBUFFER, m.resolveFbo);
-  glBlitFramebuffer(0, 0, size_.width, size_.height, 0, 0, size_.width, size_.height,
-                    GL_COLOR_BUFFER_BIT, GL_NEAREST);
-  glBindFramebuffer(GL_READ_FRAMEBUFFER, m.resolveFbo);
+  if (m.resolveFbo != 0) {
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, m.drawFbo);
+    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, m.resolveFbo);
+    glBlitFramebuffer(0, 0, size_.width, size_.height, 0, 0, size_.width, size_.height,
+                      GL_COLOR_BUFFER_BIT, GL_NEAREST);
+  }
+  glBindFramebuffer(GL_READ_FRAMEBUFFER, m.resolveFbo != 0 ? m.resolveFbo : m.drawFbo);
   m.flipped.create(size_, CV_8UC3);
   glPixelStorei(GL_PACK_ALIGNMENT, 1);
   glReadPixels(0, 0, size_.width, size_.height, GL_BGR, GL_UNSIGNED_BYTE, m.flipped.data);
