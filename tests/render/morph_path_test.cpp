@@ -64,6 +64,24 @@ TEST(PrimitiveMorpher, BlendsLikeADenseSumAndSkipsUnchangedWeights) {
   EXPECT_FLOAT_EQ(out[6 * 1 + 0], 1.2f);  // 1 + 0.4 * 0.5
 }
 
+TEST(PrimitiveMorpher, SharedScratchOfAnotherSizeDoesNotForceAnUpload) {
+  // The renderer blends every primitive into one scratch vector; its size changes between them.
+  avatar::Primitive small, large;
+  small.positions = {0, 0, 0};
+  large.positions = {0, 0, 0, 1, 1, 1};
+  small.targets = {avatar::MorphTarget{0, {1, 0, 0}, {}}};
+  large.targets = {avatar::MorphTarget{0, {0, 0, 0, 0, 2, 0}, {}}};
+  PrimitiveMorpher a(small), b(large);
+  const std::vector<float> w = {0.5f};
+  std::vector<float> scratch;
+  ASSERT_TRUE(a.blend(w, scratch));
+  EXPECT_FLOAT_EQ(scratch[0], 0.5f);
+  ASSERT_TRUE(b.blend(w, scratch));
+  EXPECT_FLOAT_EQ(scratch[6 + 1], 2.0f);  // 1 + 0.5 * 2
+  EXPECT_FALSE(a.blend(w, scratch));
+  EXPECT_FALSE(b.blend(w, scratch));
+}
+
 struct PathImages {
   cv::Mat gpu, cpu, rest;
 };

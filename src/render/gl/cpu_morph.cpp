@@ -34,11 +34,12 @@ bool PrimitiveMorpher::blend(std::span<const float> weights, std::vector<float>&
   auto weightOf = [&](const Target& t) {
     return static_cast<size_t>(t.channel) < weights.size() ? weights[t.channel] : 0.0f;
   };
-  const bool first = lastWeights_.empty();
-  bool changed = first || out.size() != rest_.size();
+  // `out` may be a scratch buffer shared by several primitives: only the weights decide.
+  bool changed = lastWeights_.size() != targets_.size() || firstBlend_;
   for (size_t i = 0; i < targets_.size() && !changed; ++i)
     changed = weightOf(targets_[i]) != lastWeights_[i];
   if (!changed) return false;
+  firstBlend_ = false;
   lastWeights_.resize(targets_.size());
   for (size_t i = 0; i < targets_.size(); ++i) lastWeights_[i] = weightOf(targets_[i]);
 

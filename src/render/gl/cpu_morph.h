@@ -45,7 +45,8 @@ class PrimitiveMorpher {
   std::vector<Target> targets_;
   std::vector<uint32_t> vertex_;   // vertex of each stored entry
   std::vector<float> deltas_;      // 6 per stored entry (position, normal)
-  std::vector<float> lastWeights_;  // per target; empty before the first blend
+  std::vector<float> lastWeights_;  // per target, as of the last blend that wrote
+  bool firstBlend_ = true;
 };
 
 }  // namespace mimic::render
