@@ -100,8 +100,12 @@ core::Result<std::unique_ptr<Presenter>> Presenter::create(
         p->gl_ = std::move(*gl);
         auto renderer =
             render::AvatarRenderer::create(*p->avatarModel_, p->composer_.avatarRect().size());
-        if (!renderer) spdlog::warn("avatar panel disabled: {}", renderer.error().message);
-        else p->renderer_ = std::move(*renderer);
+        if (!renderer) {
+          spdlog::warn("avatar panel disabled: {}", renderer.error().message);
+        } else {
+          p->renderer_ = std::move(*renderer);
+          std::fprintf(stderr, "avatar renderer: %s\n", p->renderer_->describe().c_str());
+        }
       }
     }
   }
