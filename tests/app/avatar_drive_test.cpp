@@ -477,7 +477,12 @@ TEST(AvatarDriveFranck, BothDrivesSmileOnTheLaughsAndMimicIsSmoother) {
       ASSERT_EQ(t.weights.size(), 300u) << tag;
       const double laugh = meanOf(t, "mouthSmile", 60, 85), calm = meanOf(t, "mouthSmile", 140, 300);
       EXPECT_GT(laugh, calm + 0.4) << tag << ": smile laughing " << laugh << ", calm " << calm;
-      const double jaw = meanOf(t, "jawOpen", 60, 85), jawCalm = meanOf(t, "jawOpen", 140, 300);
+      // The landmark route solves on the avatar's own vertices over all its channels, and on
+      // RPM it opens the mouth with the viseme viseme_aa rather than jawOpen (README, "Which
+      // route drives an ARKit avatar"): the opening is jawOpen plus viseme_aa (absent on facecap).
+      const double jaw = meanOf(t, "jawOpen", 60, 85) + meanOf(t, "viseme_aa", 60, 85);
+      const double jawCalm = meanOf(t, "jawOpen", 140, 300) + meanOf(t, "viseme_aa", 140, 300);
+      std::printf("%s: mouth opening laughing %.4f, calm %.4f\n", tag.c_str(), jaw, jawCalm);
       EXPECT_GT(jaw, jawCalm) << tag << ": the laughing mouth opens";
     }
   }
