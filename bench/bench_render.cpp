@@ -18,6 +18,22 @@ namespace {
 
 using namespace mimic;
 
+// The composed view's inputs, the same in every benchmark: a tracked face whose 68 landmarks lie
+// on a curve over the 640x480 camera frame, and a disk with six directions.
+analysis::FaceFit benchFace() {
+  analysis::FaceFit face;
+  face.status = analysis::FitStatus::kOk;
+  for (int i = 0; i < analysis::kNumLandmarks; ++i)
+    face.landmarksPx[i] = {320 + 100 * std::cos(i * 0.3f), 240 + 100 * std::sin(i * 0.2f)};
+  return face;
+}
+
+render::ManifoldWidgetState benchDisk() {
+  render::ManifoldWidgetState disk;
+  for (int i = 0; i < 6; ++i) disk.directions.push_back({i * 1.047f, "expr" + std::to_string(i)});
+  return disk;
+}
+
 void BM_RenderComposedView720p(benchmark::State& state) {
   auto context = render::GlContext::createHidden();
   if (!context) {
@@ -33,12 +49,8 @@ void BM_RenderComposedView720p(benchmark::State& state) {
   }
   cv::Mat camera(480, 640, CV_8UC3, cv::Scalar(90, 100, 110)), avatarImage, out;
   cv::randu(camera, 0, 255);
-  analysis::FaceFit face;
-  face.status = analysis::FitStatus::kOk;
-  for (int i = 0; i < analysis::kNumLandmarks; ++i)
-    face.landmarksPx[i] = {320 + 100 * std::cos(i * 0.3f), 240 + 100 * std::sin(i * 0.2f)};
-  render::ManifoldWidgetState disk;
-  for (int i = 0; i < 6; ++i) disk.directions.push_back({i * 1.047f, "expr" + std::to_string(i)});
+  const analysis::FaceFit face = benchFace();
+  render::ManifoldWidgetState disk = benchDisk();
   std::vector<float> weights(model.channels.size(), 0.0f);
   int frame = 0;
   for (auto _ : state) {
@@ -71,12 +83,8 @@ void BM_ComposeView720p(benchmark::State& state) {
   cv::Mat camera(480, 640, CV_8UC3), avatarImage(composer.avatarRect().size(), CV_8UC3), out;
   cv::randu(camera, 0, 255);
   cv::randu(avatarImage, 0, 255);
-  analysis::FaceFit face;
-  face.status = analysis::FitStatus::kOk;
-  for (int i = 0; i < analysis::kNumLandmarks; ++i)
-    face.landmarksPx[i] = {320 + 100 * std::cos(i * 0.3f), 240 + 100 * std::sin(i * 0.2f)};
-  render::ManifoldWidgetState disk;
-  for (int i = 0; i < 6; ++i) disk.directions.push_back({i * 1.047f, "expr" + std::to_string(i)});
+  const analysis::FaceFit face = benchFace();
+  render::ManifoldWidgetState disk = benchDisk();
   int frame = 0;
   for (auto _ : state) {
     const float t = frame++ * 0.05f;

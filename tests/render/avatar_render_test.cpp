@@ -23,16 +23,7 @@ constexpr double kGoldenMax = 96;
 constexpr double kGoldenMean = 0.05;
 const cv::Size kGoldenSize{256, 320};
 
-std::vector<float> weightsFor(const avatar::AvatarModel& m,
-                              std::initializer_list<std::pair<const char*, float>> w) {
-  std::vector<float> out(m.channels.size(), 0.0f);
-  for (auto [name, value] : w) {
-    auto c = m.findChannel(name);
-    EXPECT_TRUE(c) << name;
-    if (c) out[*c] = value;
-  }
-  return out;
-}
+using testing::weightsFor;
 
 class DefaultHeadRender : public GlTest {
  protected:

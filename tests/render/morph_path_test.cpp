@@ -16,16 +16,7 @@ namespace {
 
 using testing::GlTest;
 
-std::vector<float> weightsFor(const avatar::AvatarModel& m,
-                              std::initializer_list<std::pair<const char*, float>> w) {
-  std::vector<float> out(m.channels.size(), 0.0f);
-  for (auto [name, value] : w) {
-    auto c = m.findChannel(name);
-    EXPECT_TRUE(c) << name;
-    if (c) out[*c] = value;
-  }
-  return out;
-}
+using testing::weightsFor;
 
 TEST(PrimitiveMorpher, BlendsLikeADenseSumAndSkipsUnchangedWeights) {
   avatar::Primitive p;

@@ -11,10 +11,26 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <string>
+#include <utility>
+#include <vector>
 
+#include "avatar/model/avatar_model.h"
 #include "render/gl/gl_context.h"
 
 namespace mimic::render::testing {
+
+// Weights indexed like m.channels: the named channels set, every other one 0 (a name the
+// model lacks fails the test).
+inline std::vector<float> weightsFor(const avatar::AvatarModel& m,
+                                     std::initializer_list<std::pair<const char*, float>> w) {
+  std::vector<float> out(m.channels.size(), 0.0f);
+  for (auto [name, value] : w) {
+    auto c = m.findChannel(name);
+    EXPECT_TRUE(c) << name;
+    if (c) out[*c] = value;
+  }
+  return out;
+}
 
 inline std::string defaultAvatarPath() {
   return std::string(MIMIC_TEST_TMP) + "/../assets/default_head.glb";
