@@ -38,21 +38,13 @@ TEST(AdjustedR2, HandComputedCase) {
 }
 
 // A person model calibrated from a real recording (Pexels, sad then joyful: frames before 228
-// are sad, from 250 on joyful), made once per build of the binary and shared by the test
-// processes (CTest runs each test in its own process): calibrated into this process's folder,
-// then renamed into the cache, so a concurrent process sees a complete model or none.
+// are sad, from 250 on joyful), made once per build and shared by the test processes.
 std::string calibratedPexels() {
-  namespace fs = std::filesystem;
-  const auto stamp = fs::last_write_time(MIMIC_BINARY).time_since_epoch().count();
-  const std::string cached = std::string(MIMIC_TEST_TMP) + "/drive_pexels_" + std::to_string(stamp) + ".model";
-  if (fs::exists(cached)) return cached;
-  const std::string mine = mimic::testing::processTmp() + "/drive_pexels.model";
-  const mimic::testing::RunResult r = mimic::testing::runMimic(
-      "calibrate " + kShared + "/recordings/pexels_langer_sad_to_joy.mp4 --out " + mine, "calibrate");
-  EXPECT_EQ(r.exitCode, 0) << r.err;
-  std::error_code ec;
-  fs::rename(mine, cached, ec);
-  return fs::exists(cached) ? cached : mine;
+  std::string err;
+  const std::string model = mimic::testing::calibratedOnce(
+      kShared + "/recordings/pexels_langer_sad_to_joy.mp4", "drive_pexels", &err);
+  EXPECT_FALSE(model.empty()) << err;
+  return model;
 }
 
 class AvatarDrive : public ::testing::Test {
@@ -437,10 +429,9 @@ TEST(AvatarDriveFranck, BothDrivesSmileOnTheLaughsAndMimicIsSmoother) {
   // calmly. A person model from its first 600 frames; the first 300 frames replayed.
   const std::string video = std::string(MIMIC_SOURCE_DIR) + "/recordings/franck.webm";
   ASSERT_TRUE(std::filesystem::exists(video)) << video << ": run scripts/setup";
-  const std::string model = mimic::testing::processTmp() + "/franck.model";
-  const mimic::testing::RunResult r = mimic::testing::runMimic(
-      "calibrate " + video + " --max-frames 600 --out " + model, "calibrate_franck");
-  ASSERT_EQ(r.exitCode, 0) << r.err;
+  std::string err;
+  const std::string model = mimic::testing::calibratedOnce(video + " --max-frames 600", "franck600", &err);
+  ASSERT_FALSE(model.empty()) << err;
   const DriveTrace mimic = replayDrive(video, model, "mimic", "--max-frames 300");
   const DriveTrace retarget = replayDrive(video, model, "retarget", "--max-frames 300");
   ASSERT_EQ(mimic.weights.size(), 300u);

@@ -51,4 +51,25 @@ inline RunResult runMimic(const std::string& args, const std::string& tag,
   return r;
 }
 
+// A person model calibrated by `mimic calibrate <args> --out ...`, made once per build of the
+// binary and shared by the test processes (CTest runs each test in its own process, several at
+// once): calibrated into this process's folder, then renamed into MIMIC_TEST_TMP under `name`
+// and the binary's time stamp, so a concurrent process sees a complete model or none. Empty
+// (and `err` set) when calibration fails.
+inline std::string calibratedOnce(const std::string& args, const std::string& name, std::string* err) {
+  namespace fs = std::filesystem;
+  const auto stamp = fs::last_write_time(MIMIC_BINARY).time_since_epoch().count();
+  const std::string cached = std::string(MIMIC_TEST_TMP) + "/" + name + "_" + std::to_string(stamp) + ".model";
+  if (fs::exists(cached)) return cached;
+  const std::string mine = processTmp() + "/" + name + ".model";
+  const RunResult r = runMimic("calibrate " + args + " --out " + mine, "calibrate_" + name);
+  if (r.exitCode != 0) {
+    *err = "mimic calibrate " + args + ": exit " + std::to_string(r.exitCode) + "\n" + r.err;
+    return "";
+  }
+  std::error_code ec;
+  fs::rename(mine, cached, ec);
+  return fs::exists(cached) ? cached : mine;
+}
+
 }  // namespace mimic::testing
