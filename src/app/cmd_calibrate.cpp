@@ -171,7 +171,10 @@ void registerCalibrateCommands(CLI::App& app, CommandContext& context) {
                     "`mimic train-dynamics` (e.g. config/dynamics_default.json)")
         ->required();
     cmd->add_flag("--json", *json, "Print JSON (the only format so far)");
-    cmd->callback([&context, path] {
+    // The callback holds every variable CLI11 writes into: `json` was not held, so parsing
+    // `--json` wrote into freed memory (found by the suite under AddressSanitizer).
+    cmd->callback([&context, path, json] {
+      (void)json;  // JSON is the only format so far
       if (std::filesystem::path(*path).extension() == ".json") {
         // Per-marker coefficients, N, settling times, AR(3) and clusters (thesis ch. 5).
         auto summary = avatar::summarizeDynamicsFile(*path);
