@@ -13,9 +13,9 @@
 #include "analysis/fitting/aam_fitter.h"
 #include "synthetic_face_25d.h"
 
-// AddressSanitizer owns malloc: the interposition below would bypass it, so under ASan this
-// file is empty (the allocation check runs in the normal build).
-#ifndef __SANITIZE_ADDRESS__
+// AddressSanitizer and ThreadSanitizer own malloc: the interposition below would bypass them, so
+// in those trees this file is empty (the allocation check runs in the normal build).
+#if !defined(__SANITIZE_ADDRESS__) && !defined(__SANITIZE_THREAD__)
 extern "C" {
 void* __libc_malloc(size_t);
 void* __libc_calloc(size_t, size_t);
@@ -101,4 +101,4 @@ TEST(AamFitterAllocation, FitDoesNotAllocateInTheSteadyState) {
 
 }  // namespace
 }  // namespace mimic::analysis
-#endif  // __SANITIZE_ADDRESS__
+#endif  // !__SANITIZE_ADDRESS__ && !__SANITIZE_THREAD__

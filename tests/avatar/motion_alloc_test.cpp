@@ -15,6 +15,11 @@
 
 #include "avatar/motion/motion_models.h"
 
+// AddressSanitizer and ThreadSanitizer own malloc: the replacements below would bypass them (and
+// run before ASan has mapped its shadow memory: the binary crashed at start-up), so in those
+// trees this file is empty; the allocation check runs in the normal build.
+#if !defined(__SANITIZE_ADDRESS__) && !defined(__SANITIZE_THREAD__)
+
 namespace {
 std::atomic<long> gAllocations{0};
 void counted() { gAllocations.fetch_add(1, std::memory_order_relaxed); }
@@ -177,3 +182,4 @@ TEST(MotionModelsAllocation, StepDoesNotAllocate) {
 
 }  // namespace
 }  // namespace mimic::avatar
+#endif  // !__SANITIZE_ADDRESS__ && !__SANITIZE_THREAD__
