@@ -73,12 +73,22 @@ TEST(Cli, BrokenConfigIsRejectedWithFileKeyAndLine) {
 }
 
 TEST(Cli, CtrlCStopsCleanlyAndKeepsWhatWasProcessed) {
-  // Realtime pacing makes the 200 s clip last long enough to be interrupted after 8 s (the
-  // landmark model alone takes 1-3 s to load).
+  // Realtime pacing makes the 200 s clip last long enough to be interrupted: SIGINT is sent a
+  // second after the trace's partial file first holds data (frames are being processed), not
+  // after a fixed time (loading the models takes 1-3 s, far longer under the sanitizers); after
+  // 120 s whatever it holds.
   const std::string trace = kTmp + "/interrupted.jsonl";
+  const std::string wrapper = kTmp + "/interrupt_when_tracing.sh";
+  std::ofstream(wrapper) << "\"$@\" & pid=$!\n"
+                            "for i in $(seq 1200); do\n"
+                            "  [ -s " << trace << ".partial ] && sleep 1 && break\n"
+                            "  kill -0 $pid 2>/dev/null || break\n"
+                            "  sleep 0.1\n"
+                            "done\n"
+                            "kill -INT $pid; wait $pid\n";
   RunResult r = runMimic("replay " + kShared + "/recordings/franck.webm --headless --pace realtime "
                          "--trace " + trace,
-                         "interrupt", "timeout --preserve-status -s INT 8 ");
+                         "interrupt", "bash " + wrapper + " ");
   EXPECT_EQ(r.exitCode, 0) << r.err;
   EXPECT_NE(r.err.find("(stopped by user)"), std::string::npos) << r.err;
   std::ifstream in(trace);
