@@ -42,7 +42,7 @@ TEST(AdjustedR2, HandComputedCase) {
 std::string calibratedPexels() {
   std::string err;
   const std::string model = mimic::testing::calibratedOnce(
-      kShared + "/recordings/pexels_langer_sad_to_joy.mp4", "drive_pexels", &err);
+      kShared + "/recordings/pexels_langer_sad_to_joy.mp4", "pexels", &err);
   EXPECT_FALSE(model.empty()) << err;
   return model;
 }

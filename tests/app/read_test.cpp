@@ -182,10 +182,9 @@ namespace {
 // sectors of the disk". The clip (looked at frame by frame): 0-227 crying, 228-249 the change,
 // 250-471 smiling and laughing.
 TEST(PexelsSadToJoy, SadAndJoyfulFramesLandInDifferentSectors) {
-  const std::string out = processTmp() + "/pexels.model";
-  RunResult r = runMimic("calibrate " + kShared + "/recordings/pexels_langer_sad_to_joy.mp4 --out " + out,
-                         "pexels_cal");
-  ASSERT_EQ(r.exitCode, 0) << r.err;
+  std::string err;  // the model AvatarDrive calibrates too: made once per build
+  const std::string out = calibratedOnce(kShared + "/recordings/pexels_langer_sad_to_joy.mp4", "pexels", &err);
+  ASSERT_FALSE(out.empty()) << err;
   auto model = analysis::loadPersonModel(out);
   ASSERT_TRUE(model) << model.error().message;
   auto reader = analysis::ExpressionReader::create(
