@@ -39,8 +39,9 @@
 //                                every ioctl and mmap on the old fd with ENODEV
 //   MIMIC_FAKE_V4L2_DISCONNECT_MODE  hup (default: poll reports POLLHUP, as an unplugged UVC
 //                                camera) or dqbuf (poll says readable, DQBUF fails with ENODEV)
-//   MIMIC_FAKE_V4L2_ABSENT_MS    the device appears only this long after the configuration is
-//                                read (a camera plugged in later; open fails with ENOENT)
+//   MIMIC_FAKE_V4L2_ABSENT_MS    the device appears only this long after the configuration and
+//                                recording are read, at the first open (a camera plugged in
+//                                later; open fails with ENOENT)
 //   MIMIC_FAKE_V4L2_LOG          1: one stderr line per event (open, streamon, vanish, ...)
 // Tests reach the counters through the C functions at the end (dlsym(RTLD_DEFAULT, ...)).
 // Reading these variables, decoding the recording and encoding frames: fake_v4l2_media.*.
@@ -127,7 +128,7 @@ struct Device {
   std::vector<std::vector<uint8_t>> encoded;  // per recording frame, in `fourcc`
   bool streaming = false, stopProducer = false;
   std::thread producer;
-  std::condition_variable wake;
+  std::condition_variable_any wake;  // waits on gMutex (a ShimMutex)
   uint32_t sequence = 0;
   int64_t filled = 0;
 };
@@ -135,7 +136,30 @@ struct Device {
 // gMutex guards the devices, mappings and counters; the interposed calls take it only when a
 // fake fd or mapping exists (the atomics). gLoadMutex guards loading the configuration and
 // the recording, which runs without gMutex: decoding calls open/close/mmap itself.
-std::mutex gMutex, gLoadMutex;
+// gMutex counts, per thread, how often it is held: the interposed munmap, mmap, ioctl and close
+// go straight to libc when their thread already holds it. A sanitizer reporting on a thread
+// inside the fake (the producer holds gMutex nearly always) munmaps and closes its own memory
+// and files while symbolising; taking gMutex again there deadlocked the process (seen under
+// ThreadSanitizer). The fake's own calls made with gMutex held go to libc directly anyway.
+thread_local int tShimLockDepth = 0;
+struct ShimMutex {
+  std::mutex m;
+  void lock() {
+    m.lock();
+    ++tShimLockDepth;
+  }
+  bool try_lock() {
+    if (!m.try_lock()) return false;
+    ++tShimLockDepth;
+    return true;
+  }
+  void unlock() {
+    --tShimLockDepth;
+    m.unlock();
+  }
+};
+ShimMutex gMutex;
+std::mutex gLoadMutex;
 std::atomic<int> gDeviceCount{0}, gMappingCount{0};
 bool gConfigLoaded = false;
 // Never destroyed: a producer thread may still run while the process exits.
@@ -158,13 +182,16 @@ void logf(const char* format, ...) {
 }
 
 // Reads the configuration and the recording (called with gLoadMutex, not gMutex, held).
+// The absence starts once the recording is loaded: decoding it takes several seconds under
+// ThreadSanitizer, which outlasted a window started before it (the first open found the camera).
 bool loadConfig() {
   const int absentMs = fake_v4l2::readConfig(gConfig);
+  if (!fake_v4l2::loadRecording(gConfig, gFrames)) return false;
   if (absentMs > 0) {
     std::lock_guard lock(gMutex);
     gGoneUntilUs = nowUs() + int64_t(absentMs) * 1000;
   }
-  return fake_v4l2::loadRecording(gConfig, gFrames);
+  return true;
 }
 
 void encodeFrames(Device& d) {
@@ -250,7 +277,7 @@ void produce(Device* dp) {
   }
 }
 
-void stopStreaming(Device& d, std::unique_lock<std::mutex>& lock) {
+void stopStreaming(Device& d, std::unique_lock<ShimMutex>& lock) {
   if (d.producer.joinable()) {
     d.stopProducer = true;
     d.wake.notify_all();
@@ -370,7 +397,7 @@ int requestBuffers(Device& d, v4l2_requestbuffers& r) {
   return 0;
 }
 
-int fakeIoctl(Device& d, unsigned long request, void* arg, std::unique_lock<std::mutex>& lock) {
+int fakeIoctl(Device& d, unsigned long request, void* arg, std::unique_lock<ShimMutex>& lock) {
   if (d.dead) return fail(ENODEV);
   switch (request) {
     case VIDIOC_QUERYCAP: {
@@ -517,7 +544,7 @@ MIMIC_EXPORT int ioctl(int fd, unsigned long request, ...) {
   va_start(args, request);
   void* arg = va_arg(args, void*);
   va_end(args);
-  if (gDeviceCount.load() > 0) {
+  if (tShimLockDepth == 0 && gDeviceCount.load() > 0) {
     std::unique_lock lock(gMutex);
     if (Device* d = deviceOf(fd)) return fakeIoctl(*d, request, arg, lock);
   }
@@ -526,7 +553,7 @@ MIMIC_EXPORT int ioctl(int fd, unsigned long request, ...) {
 }
 
 MIMIC_EXPORT void* mmap(void* addr, size_t length, int prot, int flags, int fd, off_t offset) {
-  if (fd >= 0 && gDeviceCount.load() > 0) {
+  if (fd >= 0 && tShimLockDepth == 0 && gDeviceCount.load() > 0) {
     std::unique_lock lock(gMutex);
     if (Device* d = deviceOf(fd)) {
       if (d->dead) return errno = ENODEV, MAP_FAILED;
@@ -549,7 +576,7 @@ MIMIC_EXPORT void* mmap64(void* addr, size_t length, int prot, int flags, int fd
 }
 
 MIMIC_EXPORT int munmap(void* addr, size_t length) {
-  if (gMappingCount.load() > 0) {
+  if (tShimLockDepth == 0 && gMappingCount.load() > 0) {
     std::lock_guard lock(gMutex);
     gMappings.erase(uintptr_t(addr));
     gMappingCount = int(gMappings.size());
@@ -558,7 +585,7 @@ MIMIC_EXPORT int munmap(void* addr, size_t length) {
 }
 
 MIMIC_EXPORT int close(int fd) {
-  if (fd >= 0 && gDeviceCount.load() > 0) {
+  if (fd >= 0 && tShimLockDepth == 0 && gDeviceCount.load() > 0) {
     std::unique_lock lock(gMutex);
     if (Device* d = deviceOf(fd)) {
       stopStreaming(*d, lock);
