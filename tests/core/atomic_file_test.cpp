@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/resource.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -210,6 +211,11 @@ int validGeneration(const std::string& bytes) {
   return bytes == generation(g) ? g : -1;
 }
 
+ino_t inodeOf(const std::string& path) {
+  struct stat st {};
+  return ::stat(path.c_str(), &st) == 0 ? st.st_ino : 0;
+}
+
 // Waits until `started` (the child is at work: slow under sanitizers) or 5 s, then a random
 // 1 to maxMs ms, then SIGKILLs `pid` and reaps it.
 template <class Started>
@@ -237,9 +243,15 @@ TEST(AtomicFileKill, TargetIsAlwaysTheOldOrACompleteNewFile) {
       for (int g = lastGeneration + 1;; ++g)
         if (!writeFileAtomic(path, generation(g))) _exit(3);
     }
-    // Every other kill waits for a rewrite to have begun (its partial exists).
-    killAtRandom(pid, rng, kills % 2 ? 40 : 20,
-                 [&] { return kills % 2 == 1 || fs::exists(path + ".partial"); });
+    // Every other kill waits for a rewrite to have begun (its partial exists), and every fourth
+    // for one to have completed (the rename put a new inode at the path): however slow the
+    // child (under TSan on a busy machine no rewrite finished inside the random windows), the
+    // generations advance.
+    const ino_t before = inodeOf(path);
+    killAtRandom(pid, rng, kills % 2 ? 40 : 20, [&] {
+      if (kills % 4 == 3) return inodeOf(path) != before;
+      return kills % 2 == 1 || fs::exists(path + ".partial");
+    });
     if (fs::exists(path + ".partial")) ++killedMidWrite;
     const int g = validGeneration(slurp(path));
     ASSERT_GE(g, lastGeneration) << "kill " << kills << ": " << path << " is torn or went back";
