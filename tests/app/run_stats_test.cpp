@@ -125,15 +125,18 @@ TEST(LatencyReplay, PacedLoopCarriesOrderedTimesAndPrintsItsPercentiles) {
     EXPECT_GE(arrival - firstArrival, ts - firstTs - 1000) << i;
     latencies.push_back(j["latency_us"]);
   }
-  // The summary's percentiles are the trace's, to the histogram's 0.1 ms bin.
+  // The summary's percentiles are the trace's, to the histogram's bin: 0.1 ms below 2 s, 10 ms
+  // above (latencies pass 2 s under the sanitizers).
   for (auto [key, p] : {std::pair{"latency p50 ", 50.0}, {", p90 ", 90.0}, {", p99 ", 99.0}}) {
     const double printed = printedValue(r.err, key);
     const double exact = tracePercentileMs(latencies, p);
+    const double bin = exact < 2000 ? 0.1 : 10;
     EXPECT_GE(printed, exact - 0.05) << key << r.err;
-    EXPECT_LE(printed, exact + 0.15) << key << r.err;
+    EXPECT_LE(printed, exact + bin + 0.05) << key << r.err;
   }
-  // About 4.8 s of playing reported each second, then the drift between the first and last.
-  EXPECT_NE(r.out.find("run 0.0-0.0 min: "), std::string::npos) << r.out;  // the log
+  // A window reported each second (--report-every 1; "run 0.0-0.0 min" while the clip plays in
+  // real time), then the drift between the first and last.
+  EXPECT_NE(r.out.find("] run 0.0-"), std::string::npos) << r.out;  // the log
   EXPECT_NE(r.err.find("replay: drift over "), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("RSS "), std::string::npos) << r.err;
 }
