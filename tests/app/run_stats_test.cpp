@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "core/atomic_file.h"
+#include "core/duration_histogram.h"
 #include "run_binary.h"
 
 namespace mimic::app {
@@ -130,7 +131,9 @@ TEST(LatencyReplay, PacedLoopCarriesOrderedTimesAndPrintsItsPercentiles) {
   for (auto [key, p] : {std::pair{"latency p50 ", 50.0}, {", p90 ", 90.0}, {", p99 ", 99.0}}) {
     const double printed = printedValue(r.err, key);
     const double exact = tracePercentileMs(latencies, p);
-    const double bin = exact < 2000 ? 0.1 : 10;
+    using core::DurationHistogram;
+    const double bin = (exact * 1000 < DurationHistogram::kFineEndUs ? DurationHistogram::kBinUs
+                                                                      : DurationHistogram::kCoarseBinUs) / 1000.0;
     EXPECT_GE(printed, exact - 0.05) << key << r.err;
     EXPECT_LE(printed, exact + bin + 0.05) << key << r.err;
   }
