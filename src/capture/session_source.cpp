@@ -1,7 +1,6 @@
 #include "capture/session_source.h"
 
 #include <cerrno>
-#include <chrono>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -11,7 +10,6 @@
 #include <utility>
 
 #include "core/atomic_file.h"
-#include "core/clock.h"
 
 namespace mimic::capture {
 namespace {
@@ -142,15 +140,8 @@ SessionSource::~SessionSource() {
   if (frames_) std::fclose(frames_);
 }
 
-bool SessionSource::waitUntil(int64_t deadlineUs) {
-  // libstdc++'s steady_clock is CLOCK_MONOTONIC, the clock of core::monotonicNowUs().
-  const std::chrono::steady_clock::time_point deadline{std::chrono::microseconds(deadlineUs)};
-  std::unique_lock lock(mutex_);
-  return !wake_.wait_until(lock, deadline, [&] { return interrupted_.load(); });
-}
-
 core::Result<std::optional<Frame>> SessionSource::next() {
-  if (interrupted_.load() || finished_) return std::nullopt;
+  if (pacer_.interrupted() || finished_) return std::nullopt;
   if (next_ >= entries_.size()) {
     finished_ = true;
     return std::nullopt;
@@ -187,27 +178,14 @@ core::Result<std::optional<Frame>> SessionSource::next() {
   }
   frame.seq = e.seq;
   frame.timestampUs = e.captureUs;
-  if (pacing_ == Pacing::kRealtime) {
-    if (next_ == 0) {
-      wallStartUs_ = core::monotonicNowUs();
-      mediaStartUs_ = e.captureUs;
-    } else if (!waitUntil(wallStartUs_ + (e.captureUs - mediaStartUs_))) {
-      return std::nullopt;
-    }
-  }
-  if (interrupted_.load()) return std::nullopt;
+  const std::optional<int64_t> arrivalUs = pacer_.pace(e.captureUs);
+  if (!arrivalUs) return std::nullopt;
   ++next_;
-  frame.arrivalUs = core::monotonicNowUs();
+  frame.arrivalUs = *arrivalUs;
   return frame;
 }
 
-void SessionSource::interrupt() {
-  {
-    std::lock_guard lock(mutex_);
-    interrupted_.store(true);
-  }
-  wake_.notify_all();
-}
+void SessionSource::interrupt() { pacer_.interrupt(); }
 
 std::string SessionSource::describe() const {
   return dir_ + " (session of " + (info_.source.empty() ? "unknown source" : info_.source) + ", " +

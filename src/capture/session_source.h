@@ -8,7 +8,8 @@
 // were recovered and what was ignored. A complete session must be exact.
 //
 // Pacing::kRealtime delivers frame i at (capture_us_i - capture_us_0) after the first frame was
-// delivered, on CLOCK_MONOTONIC, like VideoFileSource; Pacing::kFast never waits.
+// delivered, on CLOCK_MONOTONIC, like VideoFileSource; Pacing::kFast never waits. Both through
+// RealtimePacer (capture/realtime_pacer.h).
 //
 // Errors from open() (each names the file):
 //   "<dir>: no such folder"
@@ -32,15 +33,13 @@
 // Thread safety: as FrameSource (next() from one thread, interrupt() from any).
 #pragma once
 
-#include <atomic>
-#include <condition_variable>
 #include <cstdio>
 #include <memory>
-#include <mutex>
 #include <string>
 #include <vector>
 
 #include "capture/frame_source.h"
+#include "capture/realtime_pacer.h"
 #include "capture/session_format.h"
 
 namespace mimic::capture {
@@ -75,23 +74,17 @@ class SessionSource final : public FrameSource {
   const std::string& recoveryNote() const { return recoveryNote_; }
 
  private:
-  SessionSource(std::string dir, Pacing pacing) : dir_(std::move(dir)), pacing_(pacing) {}
-  bool waitUntil(int64_t deadlineUs);
+  SessionSource(std::string dir, Pacing pacing) : dir_(std::move(dir)), pacer_(pacing) {}
 
   std::string dir_;
-  Pacing pacing_;
   SessionInfo info_;
   std::vector<SessionFrameEntry> entries_;
   std::string recoveryNote_;
   std::FILE* frames_ = nullptr;
   std::vector<uchar> jpeg_;
   size_t next_ = 0;
-  int64_t mediaStartUs_ = 0, wallStartUs_ = 0;
   bool finished_ = false;
-
-  std::mutex mutex_;
-  std::condition_variable wake_;
-  std::atomic<bool> interrupted_{false};
+  RealtimePacer pacer_;  // also holds the interrupt
 };
 
 }  // namespace mimic::capture

@@ -5,14 +5,12 @@
 
 #include <algorithm>
 #include <cerrno>
-#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <regex>
 
-#include "core/clock.h"
 
 namespace mimic::capture {
 namespace {
@@ -260,15 +258,8 @@ core::Result<void> VideoFileSource::endOfVideo() {
   return core::fail(fmt::format("{}: truncated: stream ended at frame {} of {}", path_, n, m));
 }
 
-bool VideoFileSource::waitUntil(int64_t deadlineUs) {
-  // libstdc++'s steady_clock is CLOCK_MONOTONIC, the clock of core::monotonicNowUs().
-  const std::chrono::steady_clock::time_point deadline{std::chrono::microseconds(deadlineUs)};
-  std::unique_lock lock(mutex_);
-  return !wake_.wait_until(lock, deadline, [&] { return interrupted_.load(); });
-}
-
 core::Result<std::optional<Frame>> VideoFileSource::next() {
-  if (interrupted_.load() || finished_) return std::nullopt;
+  if (pacer_.interrupted() || finished_) return std::nullopt;
   Frame frame;
   if (haveFirst_) {
     frame.bgr = first_;
@@ -287,27 +278,14 @@ core::Result<std::optional<Frame>> VideoFileSource::next() {
     frame.bgr = slot;
   }
   frame.seq = delivered_;
-  if (pacing_ == Pacing::kRealtime) {
-    if (frame.seq == 0) {
-      wallStartUs_ = core::monotonicNowUs();
-      mediaStartUs_ = frame.timestampUs;
-    } else if (!waitUntil(wallStartUs_ + (frame.timestampUs - mediaStartUs_))) {
-      return std::nullopt;
-    }
-  }
-  if (interrupted_.load()) return std::nullopt;
+  const std::optional<int64_t> arrivalUs = pacer_.pace(frame.timestampUs);
+  if (!arrivalUs) return std::nullopt;
   ++delivered_;
-  frame.arrivalUs = core::monotonicNowUs();
+  frame.arrivalUs = *arrivalUs;
   return frame;
 }
 
-void VideoFileSource::interrupt() {
-  {
-    std::lock_guard lock(mutex_);
-    interrupted_ = true;
-  }
-  wake_.notify_all();
-}
+void VideoFileSource::interrupt() { pacer_.interrupt(); }
 
 std::string VideoFileSource::describe() const {
   return fmt::format("{} ({}, {}x{}, {:g} fps, {} frames)", path_, kind_, width_, height_, fps_,

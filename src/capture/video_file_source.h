@@ -20,6 +20,7 @@
 // Pacing::kRealtime delivers frame i at (timestamp_i - timestamp_0) after the first frame was
 // delivered, on CLOCK_MONOTONIC, like a camera: a consumer that falls behind gets the late
 // frames at once until it has caught up (nothing is dropped). Pacing::kFast never waits.
+// Both through RealtimePacer (capture/realtime_pacer.h).
 //
 // Errors from open():
 //   "<path>: no such file"
@@ -50,16 +51,14 @@
 // Thread safety: as FrameSource (next() from one thread, interrupt() from any).
 #pragma once
 
-#include <atomic>
-#include <condition_variable>
 #include <memory>
-#include <mutex>
 #include <opencv2/videoio.hpp>
 #include <string>
 #include <vector>
 
 #include "capture/frame_source.h"
 #include "capture/pixel_convert.h"
+#include "capture/realtime_pacer.h"
 
 namespace mimic::capture {
 
@@ -86,7 +85,7 @@ class VideoFileSource final : public FrameSource {
   int height() const { return height_; }
 
  private:
-  VideoFileSource(std::string path, Pacing pacing) : path_(std::move(path)), pacing_(pacing) {}
+  VideoFileSource(std::string path, Pacing pacing) : path_(std::move(path)), pacer_(pacing) {}
 
   core::Result<void> openVideo();
   core::Result<void> openSequence(std::vector<std::string> files);
@@ -94,11 +93,8 @@ class VideoFileSource final : public FrameSource {
   core::Result<bool> readFrame(cv::Mat& bgr, int64_t& timestampUs);
   core::Result<bool> readVideoFrame(cv::Mat& bgr, int64_t& timestampUs);
   core::Result<void> endOfVideo();
-  // Sleeps until `deadlineUs` (CLOCK_MONOTONIC); false when interrupted.
-  bool waitUntil(int64_t deadlineUs);
 
   std::string path_;
-  Pacing pacing_;
   double fps_ = 0;
   int width_ = 0;
   int height_ = 0;
@@ -114,13 +110,8 @@ class VideoFileSource final : public FrameSource {
   bool haveFirst_ = false;
   int64_t delivered_ = 0;  // frames handed out so far (= next seq)
   int64_t lastTsUs_ = 0;
-  int64_t mediaStartUs_ = 0;  // timestamp of frame 0
-  int64_t wallStartUs_ = 0;   // when frame 0 was delivered (realtime pacing)
   bool finished_ = false;
-
-  std::mutex mutex_;
-  std::condition_variable wake_;
-  std::atomic<bool> interrupted_{false};
+  RealtimePacer pacer_;  // also holds the interrupt
 };
 
 }  // namespace mimic::capture
