@@ -92,28 +92,46 @@ core::Result<void> V4l2Source::start() {
   fd_ = ::open(dev.c_str(), O_RDWR | O_NONBLOCK | O_CLOEXEC);
   if (fd_ < 0)
     return core::fail(fmt::format("{}: cannot open camera: {}", dev, std::strerror(errno)));
-  auto failure = [&](std::string message) {
-    stop();
-    return core::fail(std::move(message));
-  };
+  if (auto streaming = startStreaming(); !streaming) {
+    stop();  // releases what the steps before the failure set up
+    return streaming;
+  }
+  return {};
+}
 
+core::Result<void> V4l2Source::startStreaming() {
+  if (auto checked = checkCapabilities(); !checked) return checked;
+  const core::Result<uint32_t> chosen = chooseFormat();
+  if (!chosen) return std::unexpected(chosen.error());
+  if (auto set = setFormat(*chosen); !set) return set;
+  setFrameRate();
+  if (auto mapped = mapBuffers(); !mapped) return mapped;
+  return streamOn();
+}
+
+core::Result<void> V4l2Source::checkCapabilities() {
+  const std::string& dev = config_.device;
   v4l2_capability cap{};
   if (xioctl(fd_, VIDIOC_QUERYCAP, &cap) < 0) {
-    return failure(
+    return core::fail(
         fmt::format("{}: not a V4L2 device (VIDIOC_QUERYCAP: {})", dev, std::strerror(errno)));
   }
   const uint32_t caps =
       (cap.capabilities & V4L2_CAP_DEVICE_CAPS) ? cap.device_caps : cap.capabilities;
   const std::string card(reinterpret_cast<const char*>(cap.card));
   if (!(caps & V4L2_CAP_VIDEO_CAPTURE)) {
-    return failure(fmt::format(
+    return core::fail(fmt::format(
         "{}: not a video capture device (\"{}\" lacks V4L2_CAP_VIDEO_CAPTURE)", dev, card));
   }
   if (!(caps & V4L2_CAP_STREAMING)) {
-    return failure(fmt::format(
+    return core::fail(fmt::format(
         "{}: \"{}\" does not support streaming I/O (lacks V4L2_CAP_STREAMING)", dev, card));
   }
+  return {};
+}
 
+core::Result<uint32_t> V4l2Source::chooseFormat() {
+  const std::string& dev = config_.device;
   std::vector<OfferedFormat> offered;
   for (uint32_t index = 0;; ++index) {
     v4l2_fmtdesc desc{};
@@ -134,23 +152,27 @@ core::Result<void> V4l2Source::start() {
   if (config_.format == "mjpeg") {
     chosen = mjpeg;
     if (!chosen) {
-      return failure(fmt::format("{}: format MJPEG not offered (the device offers: {})", dev,
-                                 listOffered(offered)));
+      return core::fail(fmt::format("{}: format MJPEG not offered (the device offers: {})", dev,
+                                    listOffered(offered)));
     }
   } else if (config_.format == "yuyv") {
     chosen = yuyv;
     if (!chosen) {
-      return failure(fmt::format("{}: format YUYV not offered (the device offers: {})", dev,
-                                 listOffered(offered)));
+      return core::fail(fmt::format("{}: format YUYV not offered (the device offers: {})", dev,
+                                    listOffered(offered)));
     }
   } else {
     chosen = mjpeg ? mjpeg : yuyv;
     if (!chosen) {
-      return failure(fmt::format("{}: offers neither MJPEG nor YUYV (the device offers: {})", dev,
-                                 listOffered(offered)));
+      return core::fail(fmt::format("{}: offers neither MJPEG nor YUYV (the device offers: {})",
+                                    dev, listOffered(offered)));
     }
   }
+  return chosen;
+}
 
+core::Result<void> V4l2Source::setFormat(uint32_t chosen) {
+  const std::string& dev = config_.device;
   v4l2_format format{};
   format.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
   format.fmt.pix.width = static_cast<uint32_t>(config_.width);
@@ -158,13 +180,13 @@ core::Result<void> V4l2Source::start() {
   format.fmt.pix.pixelformat = chosen;
   format.fmt.pix.field = V4L2_FIELD_ANY;
   if (xioctl(fd_, VIDIOC_S_FMT, &format) < 0) {
-    return failure(fmt::format("{}: cannot set {} {}x{} (VIDIOC_S_FMT: {})", dev,
-                               fourccText(chosen), config_.width, config_.height,
-                               std::strerror(errno)));
+    return core::fail(fmt::format("{}: cannot set {} {}x{} (VIDIOC_S_FMT: {})", dev,
+                                  fourccText(chosen), config_.width, config_.height,
+                                  std::strerror(errno)));
   }
   if (format.fmt.pix.pixelformat != chosen) {
-    return failure(fmt::format("{}: driver replaced {} by {}", dev, fourccText(chosen),
-                               fourccText(format.fmt.pix.pixelformat)));
+    return core::fail(fmt::format("{}: driver replaced {} by {}", dev, fourccText(chosen),
+                                  fourccText(format.fmt.pix.pixelformat)));
   }
   width_ = static_cast<int>(format.fmt.pix.width);
   height_ = static_cast<int>(format.fmt.pix.height);
@@ -175,7 +197,11 @@ core::Result<void> V4l2Source::start() {
     spdlog::warn("{}: requested {}x{}, the driver chose {}x{}", dev, config_.width, config_.height,
                  width_, height_);
   }
+  return {};
+}
 
+void V4l2Source::setFrameRate() {
+  const std::string& dev = config_.device;
   double fps = 0;
   v4l2_streamparm parm{};
   parm.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
@@ -194,18 +220,21 @@ core::Result<void> V4l2Source::start() {
   if (fps > 0 && std::abs(fps - config_.fps) > 0.1) {
     spdlog::warn("{}: requested {} fps, the driver chose {:g} fps", dev, config_.fps, fps);
   }
+}
 
+core::Result<void> V4l2Source::mapBuffers() {
+  const std::string& dev = config_.device;
   v4l2_requestbuffers request{};
   request.count = static_cast<uint32_t>(config_.buffers);
   request.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
   request.memory = V4L2_MEMORY_MMAP;
   if (xioctl(fd_, VIDIOC_REQBUFS, &request) < 0) {
-    return failure(fmt::format("{}: cannot allocate {} streaming buffers (VIDIOC_REQBUFS: {})", dev,
-                               config_.buffers, std::strerror(errno)));
+    return core::fail(fmt::format("{}: cannot allocate {} streaming buffers (VIDIOC_REQBUFS: {})",
+                                  dev, config_.buffers, std::strerror(errno)));
   }
   if (request.count < 2) {
-    return failure(fmt::format("{}: only {} streaming buffer(s) granted, need at least 2", dev,
-                               request.count));
+    return core::fail(fmt::format("{}: only {} streaming buffer(s) granted, need at least 2", dev,
+                                  request.count));
   }
   for (uint32_t i = 0; i < request.count; ++i) {
     v4l2_buffer buffer{};
@@ -213,26 +242,32 @@ core::Result<void> V4l2Source::start() {
     buffer.memory = V4L2_MEMORY_MMAP;
     buffer.index = i;
     if (xioctl(fd_, VIDIOC_QUERYBUF, &buffer) < 0) {
-      return failure(fmt::format("{}: VIDIOC_QUERYBUF {}: {}", dev, i, std::strerror(errno)));
+      return core::fail(fmt::format("{}: VIDIOC_QUERYBUF {}: {}", dev, i, std::strerror(errno)));
     }
     void* start =
         ::mmap(nullptr, buffer.length, PROT_READ | PROT_WRITE, MAP_SHARED, fd_, buffer.m.offset);
     if (start == MAP_FAILED) {
-      return failure(fmt::format("{}: cannot map buffer {}: {}", dev, i, std::strerror(errno)));
+      return core::fail(fmt::format("{}: cannot map buffer {}: {}", dev, i, std::strerror(errno)));
     }
     buffers_.push_back({start, buffer.length});
     if (xioctl(fd_, VIDIOC_QBUF, &buffer) < 0) {
-      return failure(fmt::format("{}: VIDIOC_QBUF {}: {}", dev, i, std::strerror(errno)));
+      return core::fail(fmt::format("{}: VIDIOC_QBUF {}: {}", dev, i, std::strerror(errno)));
     }
   }
+  return {};
+}
+
+core::Result<void> V4l2Source::streamOn() {
+  const std::string& dev = config_.device;
   v4l2_buf_type type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
   if (xioctl(fd_, VIDIOC_STREAMON, &type) < 0) {
-    return failure(
+    return core::fail(
         fmt::format("{}: cannot start streaming (VIDIOC_STREAMON: {})", dev, std::strerror(errno)));
   }
   streaming_ = true;
   sessionStarted_ = false;
   seqBase_ = lastSeq_ + 1;
+  const double fps = fps_.load();
   setDescription(fmt::format("{} {}x{} {} {}", dev, width_, height_, fourccText(pixelFormat_),
                              fps > 0 ? fmt::format("{:g} fps", fps) : std::string("? fps")));
   return {};

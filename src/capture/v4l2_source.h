@@ -86,6 +86,22 @@ class V4l2Source final : public FrameSource {
 
   // Opens, negotiates, maps and starts streaming; on failure everything is released.
   core::Result<void> start();
+  // The steps of start() after the open, in order; each leaves what it set up for stop().
+  core::Result<void> startStreaming();
+  // VIDIOC_QUERYCAP: a video capture device with streaming I/O.
+  core::Result<void> checkCapabilities();
+  // VIDIOC_ENUM_FMT: the fourcc config.format asks for among those offered.
+  core::Result<uint32_t> chooseFormat();
+  // VIDIOC_S_FMT at config.width x height; sets width_, height_, bytesPerLine_, pixelFormat_
+  // to what the driver chose (a warning when the size differs).
+  core::Result<void> setFormat(uint32_t fourcc);
+  // VIDIOC_S_PARM at config.fps where the driver allows it; sets fps_ (0 when unknown). Never
+  // fails: a refused rate is a warning.
+  void setFrameRate();
+  // VIDIOC_REQBUFS, then VIDIOC_QUERYBUF, mmap and VIDIOC_QBUF for each buffer.
+  core::Result<void> mapBuffers();
+  // VIDIOC_STREAMON; starts a new session (sequence numbers continue) and the description.
+  core::Result<void> streamOn();
   // Stops streaming and releases buffers and the fd; idempotent.
   void stop();
   // Logs the loss, closes the device.
