@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdio>
 #include <opencv2/imgproc.hpp>
+#include <spdlog/spdlog.h>
 
 #include "analysis/face_tracker.h"
 #include "analysis/fitting/face_template_3d.h"
@@ -223,7 +224,7 @@ core::Result<PersonModel> buildPersonModel(std::vector<CalibrationSample> sample
   if (static_cast<int>(keep.size()) < minFrames) return tooFew(keep.size());
 
   if (showProgress)
-    std::fprintf(stderr, "calibrate: building the model from %zu frames\n", keep.size());
+    spdlog::info("calibrate: building the model from {} frames", keep.size());
   PersonModel model;
   model.sourceVideo = name;
   model.framesRead = stats.framesRead;
@@ -293,9 +294,8 @@ core::Result<PersonModel> buildPersonModel(std::vector<CalibrationSample> sample
         best = i;
     directionOptions.neutralIndex = best;
     if (model.corpusSeq[best] != options.neutralFrame)
-      std::fprintf(stderr, "calibrate: frame %lld is not in the corpus; neutral = frame %lld\n",
-                   static_cast<long long>(options.neutralFrame),
-                   static_cast<long long>(model.corpusSeq[best]));
+      spdlog::info("calibrate: frame {} is not in the corpus; neutral = frame {}",
+                   options.neutralFrame, model.corpusSeq[best]);
   }
   auto dirs = findDominantDirections(model.corpus, directionOptions);
   if (!dirs) return core::fail(name + ": " + dirs.error().message);
