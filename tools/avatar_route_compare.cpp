@@ -15,8 +15,9 @@
 #include "avatar/model/gltf_loader.h"
 #include "avatar/motion/landmark_track.h"
 #include "avatar/motion/motion_signals.h"
+#include "avatar/retarget/correspondence.h"
 #include "avatar/retarget/landmark_retarget.h"
-#include "render/gl/avatar_correspondence.h"
+#include "render/gl/landmark_finder.h"
 using namespace mimic;
 int main(int argc, char** argv) {
   if (argc < 4)
@@ -25,9 +26,9 @@ int main(int argc, char** argv) {
            2;
   auto model = avatar::loadGltf(argv[1]);
   if (!model) return std::fprintf(stderr, "%s\n", model.error().message.c_str()), 1;
-  render::CorrespondenceOptions o;
+  avatar::CorrespondenceOptions o;
   o.cacheDir = argv[2];
-  auto r = render::resolveLandmarks(*model, o);
+  auto r = avatar::resolveLandmarks(*model, o, render::glLandmarkFinder());
   if (!r) return std::fprintf(stderr, "%s\n", r.error().message.c_str()), 1;
   std::printf("%s\n", r->message.c_str());
   auto ret = avatar::LandmarkRetargeter::create(*model);

@@ -10,8 +10,9 @@
 #include "avatar/model/default_head.h"
 #include "avatar/model/gltf_loader.h"
 #include "app/person_dynamics.h"
+#include "avatar/retarget/correspondence.h"
 #include "core/clock.h"
-#include "render/gl/avatar_correspondence.h"
+#include "render/gl/landmark_finder.h"
 
 namespace mimic::app {
 namespace {
@@ -52,14 +53,15 @@ core::Result<std::unique_ptr<Presenter>> Presenter::create(
       for (const std::string& w : loaded->warnings) spdlog::warn("{}: {}", options.avatarPath, w);
       p->avatarModel_.emplace(std::move(*loaded));
       // Its landmark vertices: from the file, a sidecar, the cache, or found on a render.
-      render::CorrespondenceOptions correspondence;
+      avatar::CorrespondenceOptions correspondence;
       correspondence.sidecarPath = options.avatarLandmarksPath;
-      auto landmarks = render::resolveLandmarks(*p->avatarModel_, correspondence);
+      auto landmarks =
+          avatar::resolveLandmarks(*p->avatarModel_, correspondence, render::glLandmarkFinder());
       if (!landmarks) return std::unexpected(landmarks.error());
       for (const std::string& w : landmarks->warnings) spdlog::warn("{}", w);
       std::fprintf(stderr, "avatar landmarks: %s\n", landmarks->message.c_str());
-      arkitByName = landmarks->source == render::LandmarkSource::kDetected ||
-                    landmarks->source == render::LandmarkSource::kCache;
+      arkitByName = landmarks->source == avatar::LandmarkSource::kDetected ||
+                    landmarks->source == avatar::LandmarkSource::kCache;
     } else {
       p->avatarModel_.emplace(avatar::toAvatarModel(avatar::buildDefaultHead()));
     }

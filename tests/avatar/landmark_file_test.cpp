@@ -1,7 +1,8 @@
 // The avatar landmark file (avatar/model/landmark_file.h): the sidecar written by hand and the
 // cache of the automatic correspondence share it. Round trip through the disk, and each bad
 // input's exact message (it must name the file and the entry). The precedence of the routes
-// and the cache are in tests/render/landmark_finder_test.cpp (they need GL).
+// and the cache are in tests/avatar/correspondence_test.cpp (a fake finder) and
+// tests/render/landmark_finder_test.cpp (the GL finder).
 #include "avatar/model/landmark_file.h"
 
 #include <gtest/gtest.h>

@@ -1,6 +1,7 @@
 // The automatic avatar correspondence (render/gl/landmark_finder.h) against vertices picked by
-// hand, and the resolution order with its cache (render/gl/avatar_correspondence.h). GL (EGL, no
-// display needed).
+// hand, and that finder through the correspondence policy with its cache and its .noface marker
+// (avatar/retarget/correspondence.h; the policy alone, with a fake finder and no GL, is in
+// tests/avatar/correspondence_test.cpp). GL (EGL, no display needed).
 //
 // Hand-picked vertices (ground truth by another route than the finder): each avatar rendered as
 // the finder renders it (build/tools/avatar_vertex_sheet, MIMIC_FACE_ONLY=1: the face meshes
@@ -31,7 +32,7 @@
 
 #include "avatar/model/gltf_loader.h"
 #include "avatar/model/landmark_file.h"
-#include "render/gl/avatar_correspondence.h"
+#include "avatar/retarget/correspondence.h"
 #include "render_test_support.h"
 
 namespace mimic::render {
@@ -127,13 +128,13 @@ TEST_F(LandmarkFinder, SkinMeshesLeaveOutEyesAndTeeth) {
 
 TEST_F(LandmarkFinder, RobotHasNoHumanFaceAClearMessageAndTheModelKeepsNoLandmarks) {
   avatar::AvatarModel robot = loaded("robot_expressive_cc0.glb");
-  CorrespondenceOptions options;
+  avatar::CorrespondenceOptions options;
   options.cacheDir = std::string(MIMIC_TEST_TMP) + "/landmark_cache_robot";
   fs::remove_all(options.cacheDir);
-  auto resolved = resolveLandmarks(robot, options);
+  auto resolved = avatar::resolveLandmarks(robot, options, glLandmarkFinder());
   ASSERT_TRUE(resolved)
       << resolved.error().message;  // not an error: the driver keeps its fallbacks
-  EXPECT_EQ(resolved->source, LandmarkSource::kNone);
+  EXPECT_EQ(resolved->source, avatar::LandmarkSource::kNone);
   EXPECT_TRUE(resolved->rendered);
   EXPECT_EQ(resolved->message,
             "robot_expressive_cc0.glb: the 68-point face detector finds no face on a frontal "
@@ -142,9 +143,9 @@ TEST_F(LandmarkFinder, RobotHasNoHumanFaceAClearMessageAndTheModelKeepsNoLandmar
             "(robot_expressive_cc0.landmarks.json)");
   EXPECT_TRUE(robot.landmarks.empty());
   // Remembered: the next load says the same without rendering.
-  auto again = resolveLandmarks(robot, options);
+  auto again = avatar::resolveLandmarks(robot, options, glLandmarkFinder());
   ASSERT_TRUE(again);
-  EXPECT_EQ(again->source, LandmarkSource::kNone);
+  EXPECT_EQ(again->source, avatar::LandmarkSource::kNone);
   EXPECT_FALSE(again->rendered);
   EXPECT_EQ(again->message.rfind(resolved->message + " (found earlier: ", 0), 0u) << again->message;
   EXPECT_TRUE(robot.landmarks.empty());
@@ -173,103 +174,32 @@ bool same(const std::vector<avatar::VertexRef>& a, const std::vector<avatar::Ver
   return true;
 }
 
-TEST(AvatarCorrespondence, FileBeforeSidecarBeforeAutomatic) {
-  const std::string dir = std::string(MIMIC_TEST_TMP) + "/correspondence_order";
-  fs::remove_all(dir);
-  const std::string cacheDir = dir + "/cache";
-  CorrespondenceOptions options;
-  options.cacheDir = cacheDir;
-  // 1. The default head records its landmarks: a sidecar beside it is not read.
-  const std::string head = copyAvatar(testing::defaultAvatarPath(), dir + "/head", "head.glb");
-  auto headModel = avatar::loadGltf(head);
-  ASSERT_TRUE(headModel) << headModel.error().message;
-  const std::vector<avatar::VertexRef> inFile = headModel->landmarks;
-  ASSERT_EQ(inFile.size(), 68u);
-  std::ofstream(avatar::sidecarPathFor(head)) << "not even JSON";
-  auto r1 = resolveLandmarks(*headModel, options);
-  ASSERT_TRUE(r1) << r1.error().message;
-  EXPECT_EQ(r1->source, LandmarkSource::kFile);
-  EXPECT_FALSE(r1->rendered);
-  EXPECT_TRUE(same(headModel->landmarks, inFile));
-
-  // 2. A sidecar beside a third-party avatar is read instead of finding them.
-  const std::string rpm = copyAvatar(kAvatars + "rpm_brunette_arkit.glb", dir + "/rpm", "anna.glb");
-  avatar::AvatarModel model = loaded("rpm_brunette_arkit.glb");
-  model.sourcePath = rpm;
-  ASSERT_TRUE(avatar::writeLandmarkFile(dir + "/rpm/anna.landmarks.json",
-                                        {handLandmarks(), "", "hand"}, model));
-  auto r2 = resolveLandmarks(model, options);
-  ASSERT_TRUE(r2) << r2.error().message;
-  EXPECT_EQ(r2->source, LandmarkSource::kSidecar);
-  EXPECT_EQ(r2->path, dir + "/rpm/anna.landmarks.json");
-  EXPECT_FALSE(r2->rendered);
-  EXPECT_TRUE(same(model.landmarks, handLandmarks()));
-  EXPECT_FALSE(fs::exists(cacheDir)) << "a sidecar needs no cache";
-
-  // A sidecar given by hand (--avatar-landmarks) is read before the one beside the avatar.
-  std::vector<avatar::VertexRef> other = handLandmarks();
-  other[0].vertex = 7;
-  ASSERT_TRUE(avatar::writeLandmarkFile(dir + "/given.json", {other, "", "hand"}, model));
-  model.landmarks.clear();
-  options.sidecarPath = dir + "/given.json";
-  auto given = resolveLandmarks(model, options);
-  ASSERT_TRUE(given) << given.error().message;
-  EXPECT_EQ(given->source, LandmarkSource::kSidecar);
-  EXPECT_TRUE(same(model.landmarks, other));
-  // A bad sidecar is the user's error, named with its file and entry; a missing given one too.
-  other[3].vertex = 999999;
-  ASSERT_TRUE(avatar::writeLandmarkFile(dir + "/given.json", {other, "", "hand"}, model));
-  model.landmarks.clear();  // as loaded: landmarks in the model mean "from the file"
-  auto bad = resolveLandmarks(model, options);
-  ASSERT_FALSE(bad);
-  EXPECT_EQ(bad.error().message,
-            dir +
-                "/given.json: landmarks[3]: vertex 999999 out of range (mesh "
-                "Wolf3D_Head primitive 0 has " +
-                std::to_string(model.meshes[kHeadMesh].primitives[0].vertexCount()) + " vertices)");
-  options.sidecarPath = dir + "/nosuch.json";
-  model.landmarks.clear();
-  auto missing = resolveLandmarks(model, options);
-  ASSERT_FALSE(missing);
-  EXPECT_EQ(missing.error().message, dir + "/nosuch.json: landmark file not found");
-
-  // 3. Without a sidecar: found automatically.
-  options.sidecarPath.clear();
-  fs::remove(dir + "/rpm/anna.landmarks.json");
-  model.landmarks.clear();
-  auto r3 = resolveLandmarks(model, options);
-  ASSERT_TRUE(r3) << r3.error().message;
-  EXPECT_EQ(r3->source, LandmarkSource::kDetected) << r3->message;
-  EXPECT_TRUE(r3->rendered);
-  EXPECT_EQ(model.landmarks.size(), 68u);
-  std::printf("%s\n", r3->message.c_str());
-}
-
 TEST(AvatarCorrespondence, CacheIsReadOnTheSecondLoadRenewedForAnEditedFileAndACorruptOne) {
   const std::string dir = std::string(MIMIC_TEST_TMP) + "/correspondence_cache";
   fs::remove_all(dir);  // no cache left by an earlier run
   const std::string avatarPath =
       copyAvatar(kAvatars + "facecap_meshopt.glb", dir + "/avatar", "face.glb");
-  CorrespondenceOptions options;
+  avatar::CorrespondenceOptions options;
   options.cacheDir = dir + "/cache";
   avatar::AvatarModel model = loaded("facecap_meshopt.glb");
   model.sourcePath = avatarPath;
 
-  auto first = resolveLandmarks(model, options);
+  auto first = avatar::resolveLandmarks(model, options, glLandmarkFinder());
   ASSERT_TRUE(first) << first.error().message;
-  ASSERT_EQ(first->source, LandmarkSource::kDetected) << first->message;
+  ASSERT_EQ(first->source, avatar::LandmarkSource::kDetected) << first->message;
   EXPECT_TRUE(first->rendered);
   const std::vector<avatar::VertexRef> found = model.landmarks;
   const std::string cachePath = first->path;
-  EXPECT_EQ(cachePath, landmarkCachePath(options.cacheDir, *avatar::hashFileContent(avatarPath)));
+  EXPECT_EQ(cachePath, avatar::landmarkCachePath(
+                           options.cacheDir, *avatar::hashFileContent(avatarPath), kFinderVersion));
   ASSERT_TRUE(fs::exists(cachePath));
   EXPECT_FALSE(fs::exists(cachePath + ".partial"));
 
   // Second load: from the cache, no render.
   model.landmarks.clear();
-  auto second = resolveLandmarks(model, options);
+  auto second = avatar::resolveLandmarks(model, options, glLandmarkFinder());
   ASSERT_TRUE(second) << second.error().message;
-  EXPECT_EQ(second->source, LandmarkSource::kCache);
+  EXPECT_EQ(second->source, avatar::LandmarkSource::kCache);
   EXPECT_FALSE(second->rendered);
   EXPECT_EQ(second->path, cachePath);
   EXPECT_TRUE(same(model.landmarks, found));
@@ -278,9 +208,9 @@ TEST(AvatarCorrespondence, CacheIsReadOnTheSecondLoadRenewedForAnEditedFileAndAC
   // An edited avatar file (other bytes, so another hash) is solved again, in its own entry.
   { std::ofstream(avatarPath, std::ios::app) << ' '; }
   model.landmarks.clear();
-  auto edited = resolveLandmarks(model, options);
+  auto edited = avatar::resolveLandmarks(model, options, glLandmarkFinder());
   ASSERT_TRUE(edited) << edited.error().message;
-  EXPECT_EQ(edited->source, LandmarkSource::kDetected);
+  EXPECT_EQ(edited->source, avatar::LandmarkSource::kDetected);
   EXPECT_TRUE(edited->rendered);
   EXPECT_NE(edited->path, cachePath);
   EXPECT_TRUE(fs::exists(edited->path));
@@ -291,9 +221,9 @@ TEST(AvatarCorrespondence, CacheIsReadOnTheSecondLoadRenewedForAnEditedFileAndAC
         << "{\"format\": \"mimic.avatar_landmarks\", \"vers";
   }
   model.landmarks.clear();
-  auto corrupt = resolveLandmarks(model, options);
+  auto corrupt = avatar::resolveLandmarks(model, options, glLandmarkFinder());
   ASSERT_TRUE(corrupt) << corrupt.error().message;
-  EXPECT_EQ(corrupt->source, LandmarkSource::kDetected);
+  EXPECT_EQ(corrupt->source, avatar::LandmarkSource::kDetected);
   EXPECT_TRUE(corrupt->rendered);
   ASSERT_EQ(corrupt->warnings.size(), 1u);
   EXPECT_EQ(corrupt->warnings[0].rfind("ignoring the landmark cache " + edited->path + " (" +
@@ -303,36 +233,22 @@ TEST(AvatarCorrespondence, CacheIsReadOnTheSecondLoadRenewedForAnEditedFileAndAC
       << corrupt->warnings[0];
   EXPECT_TRUE(same(model.landmarks, found));
   model.landmarks.clear();
-  auto again = resolveLandmarks(model, options);
+  auto again = avatar::resolveLandmarks(model, options, glLandmarkFinder());
   ASSERT_TRUE(again);
-  EXPECT_EQ(again->source, LandmarkSource::kCache) << "the corrupt entry was rewritten";
+  EXPECT_EQ(again->source, avatar::LandmarkSource::kCache) << "the corrupt entry was rewritten";
 
   // A cache entry that names another avatar's hash (copied by hand) is not trusted either.
   avatar::LandmarkFile wrong{handLandmarks(), "fnv1a64:0000000000000000", "detected"};
   ASSERT_TRUE(avatar::writeLandmarkFile(edited->path, wrong, model));
   model.landmarks.clear();
-  auto mismatch = resolveLandmarks(model, options);
+  auto mismatch = avatar::resolveLandmarks(model, options, glLandmarkFinder());
   ASSERT_TRUE(mismatch);
-  EXPECT_EQ(mismatch->source, LandmarkSource::kDetected);
+  EXPECT_EQ(mismatch->source, avatar::LandmarkSource::kDetected);
   ASSERT_EQ(mismatch->warnings.size(), 1u);
   EXPECT_NE(
       mismatch->warnings[0].find("it is for another avatar file, hash fnv1a64:0000000000000000"),
       std::string::npos)
       << mismatch->warnings[0];
-}
-
-TEST(AvatarCorrespondence, DefaultCacheDirFollowsXdg) {
-  const char* saved = std::getenv("XDG_CACHE_HOME");
-  const std::string keep = saved ? saved : "";
-  setenv("XDG_CACHE_HOME", "/tmp/xdg-test", 1);
-  EXPECT_EQ(defaultCacheDir(), "/tmp/xdg-test/mimic");
-  unsetenv("XDG_CACHE_HOME");
-  if (const char* home = std::getenv("HOME")) {
-    EXPECT_EQ(defaultCacheDir(), std::string(home) + "/.cache/mimic");
-  }
-  if (saved) setenv("XDG_CACHE_HOME", keep.c_str(), 1);
-  EXPECT_EQ(landmarkCachePath("/c", "fnv1a64:0123456789abcdef"),
-            "/c/landmarks/fnv1a64-0123456789abcdef-v" + std::to_string(kFinderVersion) + ".json");
 }
 
 }  // namespace

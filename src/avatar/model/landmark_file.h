@@ -1,6 +1,6 @@
 // The avatar's 68 iBUG landmark vertices in a file of their own: a sidecar written by hand for
 // an avatar whose glTF does not record them, and the cache of the ones found automatically
-// (render/gl/avatar_correspondence.h). One small JSON format for both, version 1:
+// (avatar/retarget/correspondence.h). One small JSON format for both, version 1:
 //
 //   {
 //     "format": "mimic.avatar_landmarks",

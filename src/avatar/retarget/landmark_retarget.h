@@ -13,7 +13,7 @@
 // not the thesis's manifold-based retargeting (chapter 4.3), which needs an avatar expression
 // manifold; it is what drives the avatar until that exists. It needs the avatar's landmark
 // vertices (glTF extras "mimic_ibug68", or filled in from a sidecar or found automatically:
-// render/gl/avatar_correspondence.h).
+// avatar/retarget/correspondence.h).
 // Cost: K^2 per sweep (K channels that move a landmark; 52 for the default head), no
 // allocation after create(). Thread safety: solve() mutates the warm start; one owner.
 #pragma once

@@ -9,6 +9,7 @@
 
 #include "analysis/face_tracker.h"
 #include "render/gl/avatar_renderer.h"
+#include "render/gl/gl_context.h"
 
 namespace mimic::render {
 namespace {
@@ -89,11 +90,11 @@ std::vector<int> skinMeshes(const avatar::AvatarModel& model) {
   return all;
 }
 
-core::Result<FoundLandmarks> findLandmarks(const avatar::AvatarModel& model,
-                                           const LandmarkSearchOptions& options) {
+core::Result<avatar::FoundLandmarks> findLandmarks(const avatar::AvatarModel& model,
+                                                   const LandmarkSearchOptions& options) {
   const std::string name = std::filesystem::path(model.sourcePath).filename().string();
   auto clock = std::chrono::steady_clock::now();
-  FoundLandmarks out;
+  avatar::FoundLandmarks out;
   const std::vector<Candidate> skin = candidates(model, skinMeshes(model));
   if (skin.empty())
     return core::fail(model.sourcePath + ": no mesh vertices to place landmarks on");
@@ -121,11 +122,10 @@ core::Result<FoundLandmarks> findLandmarks(const avatar::AvatarModel& model,
   const analysis::FaceObservation face = (*tracker)->track(out.render, 0, 0);
   out.detectSeconds = secondsSince(clock);
   if (face.status != analysis::TrackStatus::kOk)
-    return core::fail(name +
-                      ": the 68-point face detector finds no face on a frontal render of "
-                      "the avatar (a face that is not human-like, or not facing +Z), so its "
-                      "landmark vertices cannot be found automatically; give them in a sidecar "
-                      "file (" +
+    return core::fail(name + ": the 68-point face detector " + avatar::kNoFaceFound +
+                      " on a frontal render of the avatar (a face that is not human-like, or not "
+                      "facing +Z), so its landmark vertices cannot be found automatically; give "
+                      "them in a sidecar file (" +
                       name.substr(0, name.rfind('.')) + ".landmarks.json)");
   out.detectedPx = face.landmarksPx;
 
@@ -176,6 +176,23 @@ core::Result<FoundLandmarks> findLandmarks(const avatar::AvatarModel& model,
   out.iodWorld = std::sqrt(distance2(centre(36, 41), centre(42, 47)));
   out.pickSeconds = secondsSince(clock);
   return out;
+}
+
+avatar::LandmarkFinder glLandmarkFinder(const LandmarkSearchOptions& options) {
+  return {kFinderVersion,
+          [options](const avatar::AvatarModel& model) -> core::Result<avatar::FoundLandmarks> {
+            auto gl = GlContext::createHidden();
+            if (!gl)
+              return core::fail(
+                  std::filesystem::path(model.sourcePath).filename().string() +
+                  ": no landmark vertices (none in the file, no sidecar), and they cannot be "
+                  "found automatically without OpenGL: " +
+                  gl.error().message);
+            (*gl)->makeCurrent();
+            auto found = findLandmarks(model, options);
+            gl->reset();
+            return found;
+          }};
 }
 
 }  // namespace mimic::render

@@ -16,40 +16,40 @@
 // models, two renders, a depth read and one face detection: 1.3-4 s with Mesa's software
 // renderer on a busy 2-core machine, mostly the model loading and the renders' uploads.
 // Thread safety: re-entrant (no shared state) on the context's thread.
+//
+// glLandmarkFinder() hands this finder to the correspondence policy (where landmarks come from:
+// file, sidecar, cache, or this finder; avatar/retarget/correspondence.h).
 #pragma once
 
-#include <array>
-#include <opencv2/core/mat.hpp>
 #include <string>
 #include <vector>
 
 #include "avatar/model/avatar_model.h"
+#include "avatar/retarget/correspondence.h"
 #include "core/error.h"
 
 namespace mimic::render {
+
+// Bumped when the finder changes in a way that changes its answers: old caches are not read.
+inline constexpr int kFinderVersion = 1;
 
 struct LandmarkSearchOptions {
   int renderSidePx = 640;  // square render (dlib's detector finds faces of 80 px and more)
   std::string predictorPath = "/usr/share/dlib/shape_predictor_68_face_landmarks.dat";
 };
 
-struct FoundLandmarks {
-  std::vector<avatar::VertexRef> landmarks;  // 68, iBUG order
-  std::array<cv::Point2f, 68> detectedPx{};  // the detector's points on the render
-  cv::Mat render;                            // the frontal render the detector saw (BGR)
-  double iodWorld = 0;                       // inter-ocular distance of the chosen vertices
-  // Mean world distance between the unprojected points and their chosen vertices (how far the
-  // depth hits are from the skin: eyes, teeth, background).
-  double meanSnapWorld = 0;
-  // Where the time went (s): loading dlib's models, the two renders (upload, draw, read back),
-  // the detection, picking the vertices.
-  double loadSeconds = 0, renderSeconds = 0, detectSeconds = 0, pickSeconds = 0;
-};
-
 // Fails with a message naming the avatar when the render shows no face the detector finds
-// (e.g. a robot), when the detector model is missing, or when the avatar has no mesh.
-core::Result<FoundLandmarks> findLandmarks(const avatar::AvatarModel& model,
-                                           const LandmarkSearchOptions& options = {});
+// (e.g. a robot; the message then contains avatar::kNoFaceFound), when the detector model is
+// missing, or when the avatar has no mesh.
+core::Result<avatar::FoundLandmarks> findLandmarks(const avatar::AvatarModel& model,
+                                                   const LandmarkSearchOptions& options = {});
+
+// findLandmarks as the correspondence policy's automatic route (version kFinderVersion). Each
+// call creates (and destroys) its own hidden GL context and makes it current; fails with the
+// avatar's name and the reason when no context can be made (no OpenGL).
+// Thread safety: re-entrant; call it before another context is made current on this thread, or
+// make that one current again afterwards.
+avatar::LandmarkFinder glLandmarkFinder(const LandmarkSearchOptions& options = {});
 
 // The meshes landmarks are picked on (see the top of this file); exposed for the tests.
 std::vector<int> skinMeshes(const avatar::AvatarModel& model);

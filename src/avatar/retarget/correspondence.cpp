@@ -1,4 +1,4 @@
-#include "render/gl/avatar_correspondence.h"
+#include "avatar/retarget/correspondence.h"
 
 #include <chrono>
 #include <cstdio>
@@ -9,9 +9,8 @@
 
 #include "avatar/model/landmark_file.h"
 #include "core/atomic_file.h"
-#include "render/gl/gl_context.h"
 
-namespace mimic::render {
+namespace mimic::avatar {
 
 const char* toString(LandmarkSource source) {
   switch (source) {
@@ -37,15 +36,17 @@ std::string defaultCacheDir() {
   return "";
 }
 
-std::string landmarkCachePath(const std::string& cacheDir, const std::string& hash) {
+std::string landmarkCachePath(const std::string& cacheDir, const std::string& hash,
+                              int finderVersion) {
   std::string key = hash;
   for (char& c : key)
     if (c == ':' || c == '/') c = '-';
-  return cacheDir + "/landmarks/" + key + "-v" + std::to_string(kFinderVersion) + ".json";
+  return cacheDir + "/landmarks/" + key + "-v" + std::to_string(finderVersion) + ".json";
 }
 
-core::Result<Correspondence> resolveLandmarks(avatar::AvatarModel& model,
-                                              const CorrespondenceOptions& options) {
+core::Result<Correspondence> resolveLandmarks(AvatarModel& model,
+                                              const CorrespondenceOptions& options,
+                                              const LandmarkFinder& finder) {
   namespace fs = std::filesystem;
   Correspondence out;
   const std::string name = fs::path(model.sourcePath).filename().string();
@@ -64,11 +65,10 @@ core::Result<Correspondence> resolveLandmarks(avatar::AvatarModel& model,
   std::string sidecar = options.sidecarPath;
   if (!sidecar.empty() && !fs::exists(sidecar))
     return core::fail(sidecar + ": landmark file not found");
-  if (sidecar.empty() && !model.sourcePath.empty() &&
-      fs::exists(avatar::sidecarPathFor(model.sourcePath)))
-    sidecar = avatar::sidecarPathFor(model.sourcePath);
+  if (sidecar.empty() && !model.sourcePath.empty() && fs::exists(sidecarPathFor(model.sourcePath)))
+    sidecar = sidecarPathFor(model.sourcePath);
   if (!sidecar.empty()) {
-    auto file = avatar::readLandmarkFile(sidecar, model);
+    auto file = readLandmarkFile(sidecar, model);
     if (!file) return std::unexpected(file.error());
     model.landmarks = file->landmarks;
     out.source = LandmarkSource::kSidecar;
@@ -76,23 +76,23 @@ core::Result<Correspondence> resolveLandmarks(avatar::AvatarModel& model,
     out.message = name + ": landmark vertices from " + sidecar;
     return out;
   }
-  if (!options.detect) {
+  if (!options.detect || !finder.find) {
     out.message = name + ": no landmark vertices (none in the file, no sidecar " +
-                  avatar::sidecarPathFor(model.sourcePath) + ")";
+                  sidecarPathFor(model.sourcePath) + ")";
     return out;
   }
 
-  // 3. The cache, keyed by the avatar's bytes.
+  // 3. The cache, keyed by the avatar's bytes and the finder's version.
   std::string hash, cachePath;
   const std::string cacheDir = options.cacheDir.empty() ? defaultCacheDir() : options.cacheDir;
-  if (auto h = avatar::hashFileContent(model.sourcePath)) {
+  if (auto h = hashFileContent(model.sourcePath)) {
     hash = *h;
-    if (!cacheDir.empty()) cachePath = landmarkCachePath(cacheDir, hash);
+    if (!cacheDir.empty()) cachePath = landmarkCachePath(cacheDir, hash, finder.version);
   } else {
     out.warnings.push_back(h.error().message + " (landmarks not cached)");
   }
   if (!cachePath.empty() && fs::exists(cachePath)) {
-    auto cached = avatar::readLandmarkFile(cachePath, model);
+    auto cached = readLandmarkFile(cachePath, model);
     if (cached && cached->avatarHash == hash) {
       model.landmarks = cached->landmarks;
       out.source = LandmarkSource::kCache;
@@ -121,25 +121,15 @@ core::Result<Correspondence> resolveLandmarks(avatar::AvatarModel& model,
     }
   }
 
-  // 4. Automatically: render, detect, pick.
+  // 4. Automatically: the finder (render, detect, pick).
   const auto start = std::chrono::steady_clock::now();
-  auto gl = GlContext::createHidden();
-  if (!gl) {
-    out.message = name +
-                  ": no landmark vertices (none in the file, no sidecar), and they cannot be "
-                  "found automatically without OpenGL: " +
-                  gl.error().message;
-    return out;
-  }
-  (*gl)->makeCurrent();
-  auto found = findLandmarks(model, options.search);
-  gl->reset();
+  auto found = finder.find(model);
   out.rendered = true;
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (!found) {
     out.message = found.error().message;
     // Remembered (same key as the landmarks), so the next run does not render again.
-    if (!noFacePath.empty() && found.error().message.find("finds no face") != std::string::npos) {
+    if (!noFacePath.empty() && found.error().message.find(kNoFaceFound) != std::string::npos) {
       std::error_code ec;
       fs::create_directories(fs::path(noFacePath).parent_path(), ec);
       if (auto written = core::writeFileAtomic(noFacePath, found.error().message); !written)
@@ -157,9 +147,9 @@ core::Result<Correspondence> resolveLandmarks(avatar::AvatarModel& model,
                 found->loadSeconds, found->renderSeconds, found->detectSeconds, found->pickSeconds);
   out.message = name + ": landmark vertices found automatically on a frontal render (" + took + ")";
   if (!cachePath.empty()) {
-    avatar::LandmarkFile file{model.landmarks, hash,
-                              "detected (finder v" + std::to_string(kFinderVersion) + ")"};
-    if (auto written = avatar::writeLandmarkFile(cachePath, file, model); !written) {
+    LandmarkFile file{model.landmarks, hash,
+                      "detected (finder v" + std::to_string(finder.version) + ")"};
+    if (auto written = writeLandmarkFile(cachePath, file, model); !written) {
       out.warnings.push_back(written.error().message + " (landmarks not cached)");
     } else {
       out.path = cachePath;
@@ -169,4 +159,4 @@ core::Result<Correspondence> resolveLandmarks(avatar::AvatarModel& model,
   return out;
 }
 
-}  // namespace mimic::render
+}  // namespace mimic::avatar
