@@ -45,62 +45,45 @@ void solveAvatarPose(const analysis::Landmarks& facePx, const analysis::Landmark
   retargeter.solve(d, weights);
 }
 
-core::Result<RetargetMap> RetargetMap::build(const analysis::PersonModel& person,
-                                             const analysis::AamModel& aam,
-                                             LandmarkRetargeter& retargeter,
-                                             const RetargetMapOptions& options) {
+namespace {
+
+core::Result<void> checkPersonModel(const analysis::PersonModel& person) {
   const std::vector<int>& db = person.reducedDatabase.frames;
-  const Eigen::Index na = person.corpus.rows();
   if (db.size() < 3)
     return core::fail("retargeting: the person model's reduced database has " +
                       std::to_string(db.size()) + " faces (at least 3 are needed)");
-  if (person.manifold.neutral.size() != na || person.manifold.embedding.rows() != 2)
+  if (person.manifold.neutral.size() != person.corpus.rows() ||
+      person.manifold.embedding.rows() != 2)
     return core::fail("retargeting: the person model has no 2D expression manifold");
   for (int f : db)
     if (f < 0 || f >= person.corpus.cols())
       return core::fail("retargeting: reduced database frame " + std::to_string(f) +
                         " is outside the corpus");
+  return {};
+}
 
-  RetargetMap map;
-  map.channels_ = retargeter.channelCount();
-  const int m = static_cast<int>(db.size());
-  map.databaseSize_ = m;
-  const Eigen::VectorXf& ch0 = person.manifold.neutral;
-  const analysis::Landmarks neutralShape = aam.synthesizeShape(ch0);
+// 1. The avatar's poses of the reduced database (channels x faces).
+Eigen::MatrixXf solveDatabasePoses(const analysis::PersonModel& person,
+                                   const analysis::AamModel& aam,
+                                   const analysis::Landmarks& neutralShape,
+                                   LandmarkRetargeter& retargeter) {
+  const std::vector<int>& db = person.reducedDatabase.frames;
+  Eigen::MatrixXf poses(retargeter.channelCount(), static_cast<Eigen::Index>(db.size()));
+  for (size_t j = 0; j < db.size(); ++j)
+    poses.col(static_cast<Eigen::Index>(j)) =
+        solvePose(aam.synthesizeShape(person.corpus.col(db[j])), neutralShape, retargeter);
+  return poses;
+}
 
-  // 1. The avatar's poses of the reduced database.
-  map.poses_.resize(map.channels_, m);
-  for (int j = 0; j < m; ++j)
-    map.poses_.col(j) = solvePose(aam.synthesizeShape(person.corpus.col(db[j])), neutralShape,
-                                  retargeter);
-  const Eigen::VectorXf neutralPose = solvePose(neutralShape, neutralShape, retargeter);
-
-  // 2. Avatar appearance space: PCA of the poses.
-  map.poseMean_ = map.poses_.rowwise().mean();
-  const Eigen::MatrixXf centred = map.poses_.colwise() - map.poseMean_;
-  Eigen::BDCSVD<Eigen::MatrixXf> svd(centred, Eigen::ComputeThinU);
-  const Eigen::VectorXf sv2 = svd.singularValues().array().square();
-  const double total = sv2.sum();
-  if (total <= 1e-12)
-    return core::fail("retargeting: the avatar's poses of the reduced database do not vary "
-                      "(its morphs do not move its landmarks like the person's face)");
-  int modes = 0;
-  for (double acc = 0; modes < std::min<int>(m - 1, static_cast<int>(sv2.size())) &&
-                       acc < options.pcaVariance * total;)
-    acc += sv2(modes++);
-  map.modes_ = svd.matrixU().leftCols(modes);
-  const Eigen::MatrixXf ca = map.modes_.transpose() * centred;  // modes x m
-  map.avatarNeutral_ = map.modes_.transpose() * (neutralPose - map.poseMean_);
-
-  // 3. A by least squares on the first n human components, n from the ACD curve.
-  const Eigen::MatrixXf Y = (ca.colwise() - map.avatarNeutral_).transpose();  // m x modes
-  Eigen::MatrixXf X(m, na);
-  for (int j = 0; j < m; ++j) X.row(j) = (person.corpus.col(db[j]) - ch0).transpose();
-  int nMax = std::min<int>(static_cast<int>(na), m - 2);
-  if (options.maxRegressors > 0) nMax = std::min(nMax, options.maxRegressors);
+// The ACD curve of the least-squares fits of Y (m x modes) on the first n = 1..nMax columns of
+// X (m x N_a).
+std::vector<AcdPoint> fitAcdCurve(const Eigen::MatrixXf& X, const Eigen::MatrixXf& Y, int nMax) {
+  const int m = static_cast<int>(Y.rows());
+  const int modes = static_cast<int>(Y.cols());
   Eigen::VectorXd totalSS(modes);
   for (int k = 0; k < modes; ++k)
     totalSS(k) = (Y.col(k).array() - Y.col(k).mean()).cast<double>().square().sum();
+  std::vector<AcdPoint> curve;
   for (int n = 1; n <= nMax; ++n) {
     const Eigen::MatrixXf coef = X.leftCols(n).colPivHouseholderQr().solve(Y);  // n x modes
     const Eigen::MatrixXf residual = Y - X.leftCols(n) * coef;
@@ -114,70 +97,142 @@ core::Result<RetargetMap> RetargetMap::build(const analysis::PersonModel& person
       weighted += acd * totalSS(k);
     }
     point.meanAcd = weighted / std::max(totalSS.sum(), 1e-300);
-    map.acd_.push_back(std::move(point));
+    curve.push_back(std::move(point));
   }
-  if (map.acd_.empty())
+  return curve;
+}
+
+// Saturation: the smallest n that the next acdLookahead regressors improve by less than
+// acdSaturation (Figure 4.3: the curve rises steeply, then flattens; a late bump from
+// regressors close to the sample count is overfitting, not a better model). Requires a
+// non-empty curve; its last n when it never saturates.
+int saturatedRegressors(const std::vector<AcdPoint>& curve, const RetargetMapOptions& options) {
+  for (size_t i = 0; i < curve.size(); ++i) {
+    double gain = -1e300;
+    for (size_t j = i + 1; j < curve.size() && j <= i + options.acdLookahead; ++j)
+      gain = std::max(gain, curve[j].meanAcd - curve[i].meanAcd);
+    if (gain < options.acdSaturation) return curve[i].regressors;
+  }
+  return curve.back().regressors;
+}
+
+}  // namespace
+
+core::Result<RetargetMap> RetargetMap::build(const analysis::PersonModel& person,
+                                             const analysis::AamModel& aam,
+                                             LandmarkRetargeter& retargeter,
+                                             const RetargetMapOptions& options) {
+  if (auto valid = checkPersonModel(person); !valid) return std::unexpected(valid.error());
+  RetargetMap map;
+  map.channels_ = retargeter.channelCount();
+  map.databaseSize_ = static_cast<int>(person.reducedDatabase.frames.size());
+  const analysis::Landmarks neutralShape = aam.synthesizeShape(person.manifold.neutral);
+
+  map.poses_ = solveDatabasePoses(person, aam, neutralShape, retargeter);  // 1.
+  const Eigen::VectorXf neutralPose = solvePose(neutralShape, neutralShape, retargeter);
+  auto ca = map.fitAvatarSpace(neutralPose, options.pcaVariance);  // 2.
+  if (!ca) return std::unexpected(ca.error());
+  if (auto fitted = map.fitMap(person, *ca, options); !fitted)  // 3.
+    return std::unexpected(fitted.error());
+  map.measureHeldOut(person, aam, neutralShape, neutralPose, retargeter);  // 4.
+  map.fitCma(person, aam, neutralShape, retargeter);                       // 5.
+  return map;
+}
+
+// 2. Avatar appearance space: PCA of the poses.
+core::Result<Eigen::MatrixXf> RetargetMap::fitAvatarSpace(const Eigen::VectorXf& neutralPose,
+                                                          double pcaVariance) {
+  const int m = databaseSize_;
+  poseMean_ = poses_.rowwise().mean();
+  const Eigen::MatrixXf centred = poses_.colwise() - poseMean_;
+  Eigen::BDCSVD<Eigen::MatrixXf> svd(centred, Eigen::ComputeThinU);
+  const Eigen::VectorXf sv2 = svd.singularValues().array().square();
+  const double total = sv2.sum();
+  if (total <= 1e-12)
+    return core::fail("retargeting: the avatar's poses of the reduced database do not vary "
+                      "(its morphs do not move its landmarks like the person's face)");
+  int modes = 0;
+  for (double acc = 0;
+       modes < std::min<int>(m - 1, static_cast<int>(sv2.size())) && acc < pcaVariance * total;)
+    acc += sv2(modes++);
+  modes_ = svd.matrixU().leftCols(modes);
+  avatarNeutral_ = modes_.transpose() * (neutralPose - poseMean_);
+  return Eigen::MatrixXf(modes_.transpose() * centred);  // modes x m
+}
+
+// 3. A by least squares on the first n human components, n from the ACD curve.
+core::Result<void> RetargetMap::fitMap(const analysis::PersonModel& person,
+                                       const Eigen::MatrixXf& ca,
+                                       const RetargetMapOptions& options) {
+  const std::vector<int>& db = person.reducedDatabase.frames;
+  const Eigen::Index na = person.corpus.rows();
+  const int m = databaseSize_;
+  const Eigen::VectorXf& ch0 = person.manifold.neutral;
+  const Eigen::MatrixXf Y = (ca.colwise() - avatarNeutral_).transpose();  // m x modes
+  Eigen::MatrixXf X(m, na);
+  for (int j = 0; j < m; ++j) X.row(j) = (person.corpus.col(db[j]) - ch0).transpose();
+  int nMax = std::min<int>(static_cast<int>(na), m - 2);
+  if (options.maxRegressors > 0) nMax = std::min(nMax, options.maxRegressors);
+  acd_ = fitAcdCurve(X, Y, nMax);
+  if (acd_.empty())
     return core::fail("retargeting: no regression possible (" + std::to_string(m) +
                       " database faces, " + std::to_string(na) + " appearance parameters)");
-  // Saturation: the smallest n that the next acdLookahead regressors improve by less than
-  // acdSaturation (Figure 4.3: the curve rises steeply, then flattens; a late bump from
-  // regressors close to the sample count is overfitting, not a better model).
-  map.regressors_ = map.acd_.back().regressors;
-  for (size_t i = 0; i < map.acd_.size(); ++i) {
-    double gain = -1e300;
-    for (size_t j = i + 1; j < map.acd_.size() && j <= i + options.acdLookahead; ++j)
-      gain = std::max(gain, map.acd_[j].meanAcd - map.acd_[i].meanAcd);
-    if (gain < options.acdSaturation) {
-      map.regressors_ = map.acd_[i].regressors;
-      break;
-    }
-  }
-  map.A_ = X.leftCols(map.regressors_).colPivHouseholderQr().solve(Y).transpose();
-  map.humanNeutral_ = ch0;
-  map.x_.resize(map.regressors_);
-  map.ca_.resize(modes);
-  map.point_.resize(2);
+  regressors_ = saturatedRegressors(acd_, options);
+  A_ = X.leftCols(regressors_).colPivHouseholderQr().solve(Y).transpose();
+  humanNeutral_ = ch0;
+  x_.resize(regressors_);
+  ca_.resize(modes_.cols());
+  point_.resize(2);
+  return {};
+}
 
-  // 4. Held-out error over the corpus faces outside the database.
+// 4. Held-out error over the corpus faces outside the database.
+void RetargetMap::measureHeldOut(const analysis::PersonModel& person,
+                                 const analysis::AamModel& aam,
+                                 const analysis::Landmarks& neutralShape,
+                                 const Eigen::VectorXf& neutralPose,
+                                 LandmarkRetargeter& retargeter) {
   std::vector<char> inDb(static_cast<size_t>(person.corpus.cols()), 0);
-  for (int f : db) inDb[static_cast<size_t>(f)] = 1;
+  for (int f : person.reducedDatabase.frames) inDb[static_cast<size_t>(f)] = 1;
   std::vector<int> held;
   for (int f = 0; f < person.corpus.cols(); ++f)
     if (!inDb[static_cast<size_t>(f)]) held.push_back(f);
   const size_t stride = std::max<size_t>(1, held.size() / kMaxHeldOutFaces);
   double se = 0, seNeutral = 0;
   int count = 0;
-  std::vector<float> predicted(static_cast<size_t>(map.channels_));
+  std::vector<float> predicted(static_cast<size_t>(channels_));
   for (size_t i = 0; i < held.size(); i += stride) {
     const Eigen::VectorXf c = person.corpus.col(held[i]);
     const Eigen::VectorXf truth = solvePose(aam.synthesizeShape(c), neutralShape, retargeter);
-    map.apply(c, predicted);
-    for (int k = 0; k < map.channels_; ++k) {
+    apply(c, predicted);
+    for (int k = 0; k < channels_; ++k) {
       se += std::pow(predicted[static_cast<size_t>(k)] - truth(k), 2);
       seNeutral += std::pow(neutralPose(k) - truth(k), 2);
     }
     ++count;
   }
-  map.heldOutFaces_ = count;
+  heldOutFaces_ = count;
   if (count > 0) {
-    map.heldOutRmse_ = std::sqrt(se / (count * map.channels_));
-    map.heldOutNeutralRmse_ = std::sqrt(seNeutral / (count * map.channels_));
+    heldOutRmse_ = std::sqrt(se / (count * channels_));
+    heldOutNeutralRmse_ = std::sqrt(seNeutral / (count * channels_));
   }
+}
 
-  // 5. CMa: the disk -> c_a, through the neutral and the dominant directions' avatar poses.
+// 5. CMa: the disk -> c_a, through the neutral and the dominant directions' avatar poses.
+void RetargetMap::fitCma(const analysis::PersonModel& person, const analysis::AamModel& aam,
+                         const analysis::Landmarks& neutralShape, LandmarkRetargeter& retargeter) {
   const analysis::SimplexFanData& fan = person.manifold;
   const Eigen::Index nd = fan.directions.cols();
   Eigen::MatrixXf points = Eigen::MatrixXf::Zero(2, nd + 1);
-  Eigen::MatrixXf values(modes, nd + 1);
-  values.col(0) = map.avatarNeutral_;
+  Eigen::MatrixXf values(modes_.cols(), nd + 1);
+  values.col(0) = avatarNeutral_;
   for (Eigen::Index i = 0; i < nd; ++i) {
     points.col(i + 1) = fan.embedding.col(i);
-    const Eigen::VectorXf pose =
-        solvePose(aam.synthesizeShape(fan.neutral + fan.directions.col(i)), neutralShape, retargeter);
-    values.col(i + 1) = map.modes_.transpose() * (pose - map.poseMean_);
+    const Eigen::VectorXf pose = solvePose(aam.synthesizeShape(fan.neutral + fan.directions.col(i)),
+                                           neutralShape, retargeter);
+    values.col(i + 1) = modes_.transpose() * (pose - poseMean_);
   }
-  map.cma_.emplace(analysis::ThinPlateSpline::fit(points, values, person.controlMap.lambda));
-  return map;
+  cma_.emplace(analysis::ThinPlateSpline::fit(points, values, person.controlMap.lambda));
 }
 
 void RetargetMap::weightsFromAvatarParams(const Eigen::VectorXf& ca,

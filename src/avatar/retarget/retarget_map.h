@@ -89,6 +89,20 @@ class RetargetMap {
  private:
   RetargetMap() = default;
   void weightsFromAvatarParams(const Eigen::VectorXf& ca, std::span<float> weights) const;
+  // The steps of build() after the database poses (1.), numbered as at the top of this file.
+  // 2. PCA of poses_: poseMean_, modes_, avatarNeutral_; returns c_a of the poses (modes x m).
+  core::Result<Eigen::MatrixXf> fitAvatarSpace(const Eigen::VectorXf& neutralPose,
+                                               double pcaVariance);
+  // 3. The ACD curve, n (regressors_), A_ and the scratch vectors' sizes.
+  core::Result<void> fitMap(const analysis::PersonModel& person, const Eigen::MatrixXf& ca,
+                            const RetargetMapOptions& options);
+  // 4. heldOutRmse_, heldOutNeutralRmse_, heldOutFaces_ (uses apply(): after 3).
+  void measureHeldOut(const analysis::PersonModel& person, const analysis::AamModel& aam,
+                      const analysis::Landmarks& neutralShape, const Eigen::VectorXf& neutralPose,
+                      LandmarkRetargeter& retargeter);
+  // 5. cma_.
+  void fitCma(const analysis::PersonModel& person, const analysis::AamModel& aam,
+              const analysis::Landmarks& neutralShape, LandmarkRetargeter& retargeter);
 
   int channels_ = 0, regressors_ = 0, databaseSize_ = 0, heldOutFaces_ = 0;
   Eigen::VectorXf humanNeutral_;   // c_h^n (first `regressors_` components used)
