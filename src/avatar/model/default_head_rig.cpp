@@ -14,8 +14,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <cstdlib>
+#include <spdlog/spdlog.h>
 #include <string>
 
 #include "avatar/model/arkit_names.h"
@@ -26,7 +26,8 @@ namespace mimic::avatar::head {
 float Controls::operator()(const char* name) const {
   for (size_t i = 0; i < kArkitNames.size(); ++i)
     if (kArkitNames[i] == name) return w[i];
-  std::fprintf(stderr, "default head rig: unknown control %s\n", name);
+  // A broken contract (a name misspelt in the rig's code), not a user's input: log and stop.
+  spdlog::critical("default head rig: unknown control {}", name);
   std::abort();
 }
 
