@@ -5,7 +5,7 @@
 #include <sstream>
 #include <string>
 
-#include "avatar/motion/landmark_track.h"
+#include "avatar/learning/landmark_track.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   std::istringstream in(std::string(reinterpret_cast<const char*>(data), size));

@@ -44,7 +44,15 @@ endfunction()
 mimic_module_tests(core mimic::core)
 mimic_module_tests(capture mimic::capture)
 mimic_module_tests(analysis mimic::analysis)
-mimic_module_tests(avatar mimic::avatar)
+mimic_module_tests(avatar mimic::avatar mimic::avatar_learning)
+# The avatar's motion runtime alone: a binary that links mimic::avatar_motion and nothing of the
+# learning code or the rest of src/avatar, and runs the shipped dynamics; plus a check that no
+# runtime source includes a learning header.
+mimic_module_tests(avatar_motion mimic::avatar_motion)
+add_test(NAME Layout.AvatarMotionIncludesNoLearning
+         COMMAND ${CMAKE_COMMAND} -DDIR=${CMAKE_SOURCE_DIR}/src/avatar/motion
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/avatar_motion/no_learning_includes.cmake)
+set_tests_properties(Layout.AvatarMotionIncludesNoLearning PROPERTIES LABELS avatar_motion)
 # render: everything but the CPU-only composer and AvatarPreview (a contact-sheet writer for
 # people, skipped unless MIMIC_RENDER_PREVIEW is set); app: the render_test_support.h fixture's
 # tests and the replays that check the rendered avatar panel.

@@ -1,11 +1,11 @@
-// train-dynamics and eval-dynamics: thin adapters around avatar/motion (thesis chapter 5).
+// train-dynamics and eval-dynamics: thin adapters around avatar/learning (thesis chapter 5).
 #include <cstdio>
 #include <memory>
 
 #include "app/command.h"
-#include "avatar/motion/dynamics_evaluation.h"
-#include "avatar/motion/dynamics_plots.h"
-#include "avatar/motion/dynamics_training.h"
+#include "app/dynamics_plots.h"
+#include "avatar/learning/dynamics_evaluation.h"
+#include "avatar/learning/dynamics_training.h"
 
 namespace mimic::app {
 namespace {

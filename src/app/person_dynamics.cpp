@@ -3,7 +3,7 @@
 #include <filesystem>
 #include <spdlog/spdlog.h>
 
-#include "avatar/motion/person_adaptation.h"
+#include "avatar/learning/person_adaptation.h"
 
 namespace mimic::app {
 

@@ -1,5 +1,5 @@
 // Which motion dynamics drive the avatar, and calibrate's adaptation of them to the person
-// (issue 4, item 7; avatar/motion/person_adaptation.h).
+// (issue 4, item 7; avatar/learning/person_adaptation.h).
 //
 // Choice, first that applies: an explicit --dynamics file; the person model's own dynamics
 // (written by `mimic calibrate`); the shipped config/dynamics_default.json; the generic hand-set
@@ -10,8 +10,8 @@
 
 #include "analysis/face_observation.h"
 #include "analysis/person_model/person_model.h"
+#include "avatar/learning/landmark_track.h"
 #include "avatar/motion/dynamics_params.h"
-#include "avatar/motion/landmark_track.h"
 #include "core/error.h"
 
 namespace mimic::app {

@@ -9,16 +9,16 @@
 #include <opencv2/imgcodecs.hpp>
 #include <string>
 
-#include "analysis/face_tracker.h"
-#include "analysis/person_model/person_model.h"
-#include "avatar/motion/dynamics_training.h"
-#include "capture/video_file_source.h"
 #include "analysis/aam/aam_model.h"
+#include "analysis/face_tracker.h"
 #include "analysis/manifold/expression_labels.h"
+#include "analysis/person_model/person_model.h"
 #include "app/command.h"
 #include "app/direction_labels.h"
 #include "app/person_dynamics.h"
+#include "avatar/learning/dynamics_training.h"
 #include "avatar/model/default_head.h"
+#include "capture/video_file_source.h"
 #include "run_binary.h"
 
 namespace mimic::app {

@@ -5,8 +5,8 @@
 #include <map>
 #include <set>
 
+#include "avatar/learning/spectral_clustering.h"
 #include "avatar/motion/motion_rng.h"
-#include "avatar/motion/spectral_clustering.h"
 
 namespace mimic::avatar {
 namespace {

@@ -8,7 +8,7 @@
 #include <span>
 #include <string>
 
-#include "avatar/motion/dynamics_evaluation.h"
+#include "avatar/learning/dynamics_evaluation.h"
 
 namespace mimic::avatar::testing {
 

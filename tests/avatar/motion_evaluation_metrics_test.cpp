@@ -5,7 +5,7 @@
 #include <cmath>
 #include <vector>
 
-#include "avatar/motion/dynamics_evaluation.h"
+#include "avatar/learning/dynamics_evaluation.h"
 
 namespace mimic::avatar {
 namespace {

@@ -2,9 +2,9 @@
 // (thesis 5.2.2): data from a known system must be identified back.
 #include <gtest/gtest.h>
 
-#include "avatar/motion/ar_process.h"
-#include "avatar/motion/hammerstein.h"
-#include "avatar/motion/variability.h"
+#include "avatar/learning/ar_fit.h"
+#include "avatar/learning/hammerstein_identification.h"
+#include "avatar/learning/variability.h"
 #include "motion_synthetic.h"
 
 namespace mimic::avatar {

@@ -5,8 +5,8 @@
 #include <functional>
 #include <sstream>
 
+#include "avatar/learning/landmark_track.h"
 #include "avatar/motion/dynamics_params.h"
-#include "avatar/motion/landmark_track.h"
 #include "avatar/motion/motion_models.h"
 
 namespace mimic::avatar {

@@ -3,13 +3,12 @@
 // dynamics, one moving 2.5x as far as the other (the model rescaled by 2.5: same relative
 // saturation). Trained on one person, the models must be mapped to the other's scale by
 // adaptation, which must then predict that person's moves better than the unadapted models.
-#include "avatar/motion/person_adaptation.h"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-#include "avatar/motion/dynamics_evaluation.h"
+#include "avatar/learning/dynamics_evaluation.h"
+#include "avatar/learning/person_adaptation.h"
 #include "avatar/motion/motion_rng.h"
 #include "motion_eval_pair.h"
 #include "motion_synthetic.h"

@@ -3,7 +3,7 @@
 // its own scale, from one pooled fit; and the start state used for simulation.
 #include <gtest/gtest.h>
 
-#include "avatar/motion/dynamics_training.h"
+#include "avatar/learning/dynamics_training.h"
 #include "motion_synthetic.h"
 
 namespace mimic::avatar {

@@ -13,7 +13,7 @@
 #include <iterator>
 #include <unistd.h>
 
-#include "avatar/motion/dynamics_evaluation.h"
+#include "avatar/learning/dynamics_evaluation.h"
 #include "avatar/motion/motion_models.h"
 #include "motion_eval_pair.h"
 

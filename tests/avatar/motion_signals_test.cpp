@@ -1,14 +1,13 @@
 // Motion signals (thesis 5.1.3, 5.2.1): head motion removal, marker axes, transitions.
-#include "avatar/motion/motion_signals.h"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <numbers>
 
+#include "avatar/learning/face_signals.h"
+#include "avatar/learning/transitions.h"
 #include "avatar/motion/dynamics_params.h"
 #include "avatar/motion/motion_rng.h"
-#include "avatar/motion/transitions.h"
 #include "motion_synthetic.h"
 
 namespace mimic::avatar {

@@ -6,8 +6,8 @@
 #include <cmath>
 #include <vector>
 
+#include "avatar/learning/hammerstein_identification.h"
 #include "avatar/motion/ar_process.h"
-#include "avatar/motion/hammerstein.h"
 #include "avatar/motion/motion_rng.h"
 
 namespace mimic::avatar::testing {

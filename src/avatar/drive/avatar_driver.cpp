@@ -5,7 +5,7 @@
 #include <cstdio>
 
 #include "avatar/model/default_head.h"
-#include "avatar/motion/landmark_track.h"
+#include "avatar/motion/motion_signals.h"
 
 namespace mimic::avatar {
 namespace {

@@ -4,10 +4,7 @@
 //
 //   n[k] = sum_{i=1..p} phi_i n[k-i] + w[k],   w white, std sigmaW
 //
-// The measured noise comes in short pieces (one per transition), so both estimators pool many
-// segments: Yule-Walker from the pooled biased autocovariance (Levinson-Durbin), and Burg with
-// the reflection coefficients computed over all segments at once (no samples across segment
-// boundaries). Burg is the default: better on short segments, and always stationary.
+// The process is estimated from recordings by avatar/learning/ar_fit.h.
 // The process is taken as zero-mean (no mean is removed): eq. 5.6 multiplies the command by
 // (1 + n), so a mean would be a gain error, not noise.
 #pragma once
@@ -26,9 +23,6 @@ struct ArProcess {
   bool isStationary() const;     // all roots of 1 - sum phi_i z^-i inside the unit circle
   double stationaryStd() const;  // std of n; +inf when not stationary
 };
-
-ArProcess fitYuleWalker(std::span<const std::vector<double>> segments, int order);
-ArProcess fitBurg(std::span<const std::vector<double>> segments, int order);
 
 // n samples of the process after burnIn samples from rest. Allocates (training/tests only).
 std::vector<double> generateAr(const ArProcess& process, size_t n, MotionRng& rng,

@@ -16,7 +16,6 @@
 #include "avatar/motion/ar_process.h"
 #include "avatar/motion/hammerstein.h"
 #include "avatar/motion/motion_signals.h"
-#include "avatar/motion/variability.h"
 #include "core/error.h"
 
 namespace mimic::avatar {
@@ -38,6 +37,17 @@ struct AxisDynamics {
   // normalised model's times this; with --pooling axis the model is in absolute units and this
   // is only the reference for adaptation.
   double amplitudeScale = 0;
+};
+
+// The measured std of the command perturbation as a line in the transition amplitude (thesis
+// 5.2.2.2, Figure 5.6), fitted by fitNoiseVsAmplitude (avatar/learning/variability.h).
+struct NoiseAmplitudeFit {
+  double slope = 0;        // d std(delta) / d amplitude
+  double intercept = 0;    // iod
+  double correlation = 0;  // Pearson r of (amplitude, std)
+  double tStatistic = 0;   // of the slope
+  int transitions = 0;
+  bool growsLinearly = false;  // slope > 0 and t > 2 (about 5 % two-sided)
 };
 
 struct NoiseCluster {

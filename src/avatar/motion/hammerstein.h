@@ -14,22 +14,16 @@
 //  - N(e) = c_0 e + sum_m c_m e / (1 + |e| / s_m), c_m >= 0, sum c_m = 1: odd, monotone,
 //    unit slope at 0 (the gain lives in b), saturating unless c_0 > 0. Saturation is what makes
 //    large steps take longer: the settling time depends on the amplitude.
-// Identification (identifyHammerstein): over-parameterised least squares on the equation error
-// (every product b_j c_m is a free parameter), rank-1 SVD separation of the b c^T matrix,
-// alternating least squares with c >= 0 (exact non-negative LS by active-set enumeration),
-// then optionally a Levenberg-Marquardt refinement of the simulation (output) error, the
-// quantity the evaluation measures, with b >= 0 (no initial counter-move). Stability: closed-loop
-// poles of the loop linearised at the secant gains N(e)/e over the trained amplitude range, and the
-// poles of the alpha part, must lie inside the unit circle (a frozen-gain check, not a proof for
-// the nonlinear loop). Models are plain values: const use is thread-safe.
+// Stability (checkStability, also run when a dynamics file is loaded): closed-loop poles of the
+// loop linearised at the secant gains N(e)/e over the trained amplitude range, and the poles of
+// the alpha part, must lie inside the unit circle (a frozen-gain check, not a proof for the
+// nonlinear loop). Identification lives in avatar/learning/hammerstein_identification.h.
+// Models are plain values: const use is thread-safe.
 #pragma once
 
 #include <span>
 #include <string>
 #include <vector>
-
-#include "avatar/motion/transitions.h"
-#include "core/error.h"
 
 namespace mimic::avatar {
 
@@ -65,30 +59,11 @@ struct HammersteinModel {
 // model identified on amplitude-normalised trajectories serve axes of different amplitude scale.
 HammersteinModel rescaledModel(HammersteinModel model, double s);
 
-// One identification / evaluation sample: a command u and the recorded output y.
-struct StepRecord {
-  std::vector<double> u, y;  // same length
-  int history = 1;           // y[0..history) are initial conditions when simulating
-  int switchIndex = 0;
-  int settleIndex = 0;
-  double amplitude = 1;  // |target - start| (> 0), normalises errors
-};
-
-// u = start before the switch, target from it; history = switchIndex + 1. restStart: the
-// history samples are the start value (the system at rest there, as the interpolation baselines
-// and the runtime assume) instead of the recorded samples, whose tracker jitter would otherwise
-// enter the simulation as a spurious initial velocity.
-StepRecord toStepRecord(const Transition& t, bool restStart = false);
-
 // Simulates the closed loop: out[k] = y[k] for k < history, the model beyond. Samples before 0
 // repeat sample 0. noise (optional, same length as u) is n[k] of eq. 5.6.
 void simulateClosedLoop(const HammersteinModel& model, std::span<const double> u,
                         std::span<const double> y, int history, std::span<double> out,
                         std::span<const double> noise = {});
-
-// RMS over samples k >= history of (simulated - recorded) / amplitude, each record weighted by
-// its number of samples.
-double simulationRms(const HammersteinModel& model, std::span<const StepRecord> records);
 
 struct StabilityReport {
   double alphaRadius = 0;        // spectral radius of 1 - sum alpha_i z^-i (0 when p = 1)
@@ -103,31 +78,5 @@ StabilityReport checkStability(const HammersteinModel& model, double maxAmplitud
 // Samples for a step 0 -> amplitude from rest to enter and stay within fraction of it.
 int settlingSamples(const HammersteinModel& model, double amplitude, double fraction = 0.1,
                     int maxSamples = 250);
-
-struct IdentifyOptions {
-  int p = 2;                                   // AR order (including the integrator)
-  int q = 2;                                   // input order
-  std::vector<double> scaleFactors{0.5, 2.0};  // N scales, x median |amplitude|
-  bool linear = false;                         // ARX baseline: N(e) = e
-  int alsIterations = 50;
-  bool refine = true;  // simulation-error Levenberg-Marquardt
-  int refineIterations = 40;
-  // Refinement cost: mean squared error per transition, summed (each transition weighs the same,
-  // like the held-out evaluation); false: per sample (long windows weigh more).
-  bool weightPerTransition = true;
-};
-
-struct IdentifyResult {
-  HammersteinModel model;
-  double equationRms = 0;      // weighted equation-error RMS (per amplitude)
-  double simulationRmsLs = 0;  // simulation RMS before refinement
-  double simulationRms = 0;    // after refinement (== simulationRmsLs when refine is off)
-  int alsIterations = 0;
-  StabilityReport stability;
-};
-
-// Fails when the records are too few for the parameter count or no stable model is found.
-core::Result<IdentifyResult> identifyHammerstein(std::span<const StepRecord> records,
-                                                 const IdentifyOptions& options);
 
 }  // namespace mimic::avatar

@@ -23,7 +23,7 @@
 #include <vector>
 
 #include "avatar/model/avatar_model.h"
-#include "avatar/motion/landmark_track.h"
+#include "avatar/motion/motion_signals.h"
 #include "core/error.h"
 
 namespace mimic::avatar {

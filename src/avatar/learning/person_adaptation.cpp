@@ -1,4 +1,4 @@
-#include "avatar/motion/person_adaptation.h"
+#include "avatar/learning/person_adaptation.h"
 
 #include <algorithm>
 #include <cmath>

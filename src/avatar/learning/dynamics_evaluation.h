@@ -31,7 +31,7 @@
 #include <string>
 #include <vector>
 
-#include "avatar/motion/dynamics_training.h"
+#include "avatar/learning/dynamics_training.h"
 
 namespace mimic::avatar {
 

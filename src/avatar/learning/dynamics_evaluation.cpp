@@ -1,9 +1,9 @@
-#include "avatar/motion/dynamics_evaluation.h"
+#include "avatar/learning/dynamics_evaluation.h"
 
 #include <algorithm>
 #include <cmath>
 
-#include "avatar/motion/person_adaptation.h"
+#include "avatar/learning/person_adaptation.h"
 
 namespace mimic::avatar {
 

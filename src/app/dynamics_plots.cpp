@@ -1,4 +1,4 @@
-#include "avatar/motion/dynamics_plots.h"
+#include "app/dynamics_plots.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "avatar/motion/landmark_track.h"
+#include "avatar/learning/landmark_track.h"
 
 #include <algorithm>
 #include <cctype>

@@ -1,12 +1,12 @@
-#include "avatar/motion/dynamics_training.h"
+#include "avatar/learning/dynamics_training.h"
 
 #include <algorithm>
 #include <cmath>
 #include <map>
 
-#include "avatar/motion/ar_process.h"
-#include "avatar/motion/person_adaptation.h"
-#include "avatar/motion/variability.h"
+#include "avatar/learning/ar_fit.h"
+#include "avatar/learning/person_adaptation.h"
+#include "avatar/learning/variability.h"
 
 namespace mimic::avatar {
 

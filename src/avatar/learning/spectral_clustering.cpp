@@ -1,4 +1,4 @@
-#include "avatar/motion/spectral_clustering.h"
+#include "avatar/learning/spectral_clustering.h"
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>

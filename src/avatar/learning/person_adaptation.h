@@ -22,10 +22,10 @@
 #include <span>
 #include <vector>
 
+#include "avatar/learning/dynamics_training.h"
+#include "avatar/learning/landmark_track.h"
+#include "avatar/learning/transitions.h"
 #include "avatar/motion/dynamics_params.h"
-#include "avatar/motion/dynamics_training.h"
-#include "avatar/motion/landmark_track.h"
-#include "avatar/motion/transitions.h"
 
 namespace mimic::avatar {
 

@@ -1,10 +1,10 @@
-#include "avatar/motion/transitions.h"
+#include "avatar/learning/transitions.h"
 
 #include <algorithm>
 #include <array>
 #include <cmath>
 
-#include "avatar/motion/motion_signals.h"
+#include "avatar/learning/face_signals.h"
 
 namespace mimic::avatar {
 

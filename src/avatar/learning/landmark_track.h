@@ -6,29 +6,16 @@
 // gaps stay visible to the motion analysis (thesis 5.1.3 learns from tracked recordings).
 #pragma once
 
-#include <Eigen/Core>
-#include <array>
 #include <cstdint>
 #include <istream>
 #include <string>
 #include <vector>
 
-#include "analysis/aam/shape_alignment.h"  // analysis::Landmarks
 #include "analysis/face_observation.h"
+#include "avatar/motion/motion_signals.h"  // Shape68
 #include "core/error.h"
 
 namespace mimic::avatar {
-
-constexpr int kMarkers = analysis::kNumLandmarks;  // 68 iBUG markers
-
-using Shape68 = std::array<Eigen::Vector2d, kMarkers>;
-
-// The analysis's landmarks (float pixels) as a Shape68.
-inline Shape68 toShape68(const analysis::Landmarks& px) {
-  Shape68 s{};
-  for (int i = 0; i < kMarkers; ++i) s[i] = {px[i].x, px[i].y};
-  return s;
-}
 
 // What it represents: one recording's landmarks in image pixels, frame by frame.
 // Guarantees (from the readers): timestamps strictly increasing; landmarksPx[i] is all zero

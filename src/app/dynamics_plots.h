@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "avatar/motion/dynamics_evaluation.h"
+#include "avatar/learning/dynamics_evaluation.h"
 
 namespace mimic::avatar {
 

@@ -6,7 +6,7 @@
 // deviation from the nominal command e[k] = u[k] - y[k-1] is the command perturbation
 // delta[k] = e*[k] - e[k]. The thesis finds std(delta) linear in the command amplitude
 // (Figure 5.6); after normalisation n[k] = delta[k] / e[k] (so that e* = e (1 + n), eq. 5.6) the
-// noise is taken as stationary and fitted with an AR(3) process (ar_process.h).
+// noise is taken as stationary and fitted with an AR(3) process (ar_fit.h).
 //
 // Inversion: y is linear in v = N(e*) given the recorded past, so v is the solution of a
 // lower-triangular convolution system; it is solved in the least-squares sense with a tiny ridge
@@ -21,7 +21,8 @@
 #include <span>
 #include <vector>
 
-#include "avatar/motion/hammerstein.h"
+#include "avatar/learning/hammerstein_identification.h"
+#include "avatar/motion/dynamics_params.h"  // NoiseAmplitudeFit
 
 namespace mimic::avatar {
 
@@ -38,15 +39,7 @@ CommandPerturbation recoverCommandPerturbation(const HammersteinModel& model,
                                                const StepRecord& record,
                                                double minCommandFraction = 0.3);
 
-struct NoiseAmplitudeFit {
-  double slope = 0;        // d std(delta) / d amplitude
-  double intercept = 0;    // iod
-  double correlation = 0;  // Pearson r of (amplitude, std)
-  double tStatistic = 0;   // of the slope
-  int transitions = 0;
-  bool growsLinearly = false;  // slope > 0 and t > 2 (about 5 % two-sided)
-};
-
+// The std-vs-amplitude line through (amplitudes, stds), with its significance.
 NoiseAmplitudeFit fitNoiseVsAmplitude(std::span<const double> amplitudes,
                                       std::span<const double> stds);
 

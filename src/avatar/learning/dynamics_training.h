@@ -2,11 +2,12 @@
 // `mimic train-dynamics` is a thin adapter around trainDynamics(), and the evaluation reuses
 // the same steps (prepareMotionData, fitAxisModels) on its train/test splits.
 //
-// Steps: align + resample (motion_signals.h) -> marker axes -> axis signals -> transitions
-// (transitions.h) -> one closed-loop Hammerstein model per axis (hammerstein.h), pooled per face
-// region (jaw, brows, nose, eyes, mouth) and then globally when an axis has too few transitions
-// -> command perturbations by model inversion, std-vs-amplitude fit (variability.h) -> noise
-// clusters by spectral clustering on velocity synchrony -> one AR(3) per cluster (Burg).
+// Steps: align + resample (face_signals.h) -> marker axes -> axis signals -> transitions
+// (transitions.h) -> one closed-loop Hammerstein model per axis (hammerstein_identification.h),
+// pooled per face region (jaw, brows, nose, eyes, mouth) and then globally when an axis has too
+// few transitions -> command perturbations by model inversion, std-vs-amplitude fit
+// (variability.h) -> noise clusters by spectral clustering on velocity synchrony -> one AR(3)
+// per cluster (Burg, ar_fit.h).
 // Deterministic for given inputs and options; thread-safe (no shared state).
 #pragma once
 
@@ -15,11 +16,12 @@
 #include <string>
 #include <vector>
 
+#include "avatar/learning/face_signals.h"
+#include "avatar/learning/hammerstein_identification.h"
+#include "avatar/learning/landmark_track.h"
+#include "avatar/learning/spectral_clustering.h"
+#include "avatar/learning/transitions.h"
 #include "avatar/motion/dynamics_params.h"
-#include "avatar/motion/landmark_track.h"
-#include "avatar/motion/motion_signals.h"
-#include "avatar/motion/spectral_clustering.h"
-#include "avatar/motion/transitions.h"
 
 namespace mimic::avatar {
 

@@ -1,4 +1,4 @@
-#include "avatar/motion/variability.h"
+#include "avatar/learning/variability.h"
 
 #include <Eigen/Dense>
 #include <algorithm>
