@@ -3,6 +3,8 @@
 #include <cassert>
 #include <cmath>
 
+#include "analysis/aam/similarity_fit.h"
+
 namespace mimic::analysis {
 
 Eigen::VectorXf toShapeVector(const Landmarks& points) {
@@ -45,32 +47,16 @@ float Similarity2D::scale() const { return std::sqrt(a * a + b * b); }
 
 Similarity2D alignSimilarity(const Eigen::VectorXf& from, const Eigen::VectorXf& to) {
   assert(from.size() == to.size() && from.size() % 2 == 0);
-  const Eigen::Index p = from.size() / 2;
-  double fx = 0, fy = 0, gx = 0, gy = 0;
-  for (Eigen::Index i = 0; i < p; ++i) {
-    fx += from(2 * i);
-    fy += from(2 * i + 1);
-    gx += to(2 * i);
-    gy += to(2 * i + 1);
-  }
-  fx /= p;
-  fy /= p;
-  gx /= p;
-  gy /= p;
-  double sxx = 0, sab = 0, sba = 0;
-  for (Eigen::Index i = 0; i < p; ++i) {
-    const double x = from(2 * i) - fx, y = from(2 * i + 1) - fy;
-    const double u = to(2 * i) - gx, v = to(2 * i + 1) - gy;
-    sxx += x * x + y * y;
-    sab += x * u + y * v;
-    sba += x * v - y * u;
-  }
-  assert(sxx > 0 && "alignSimilarity: degenerate source shape");
+  auto point = [](const Eigen::VectorXf& v) {
+    return [&v](Eigen::Index i) -> Eigen::Vector2d { return {v(2 * i), v(2 * i + 1)}; };
+  };
+  const SimilarityFit fit = fitSimilarityLeastSquares(from.size() / 2, point(from), point(to));
+  assert(fit.spread > 0 && "alignSimilarity: degenerate source shape");
   Similarity2D s;
-  s.a = static_cast<float>(sab / sxx);
-  s.b = static_cast<float>(sba / sxx);
-  s.tx = static_cast<float>(gx - (s.a * fx - s.b * fy));
-  s.ty = static_cast<float>(gy - (s.b * fx + s.a * fy));
+  s.a = static_cast<float>(fit.a);
+  s.b = static_cast<float>(fit.b);
+  s.tx = static_cast<float>(fit.meanTo.x() - (s.a * fit.meanFrom.x() - s.b * fit.meanFrom.y()));
+  s.ty = static_cast<float>(fit.meanTo.y() - (s.b * fit.meanFrom.x() + s.a * fit.meanFrom.y()));
   return s;
 }
 

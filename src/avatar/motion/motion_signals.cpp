@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "analysis/aam/similarity_fit.h"
+
 namespace mimic::avatar {
 
 namespace {
@@ -19,29 +21,13 @@ Eigen::Vector2d centroid(const Shape68& s, int begin, int end) {
 std::span<const int> rigidMarkerIndices() { return kRigid; }
 
 Similarity fitSimilarity(const Shape68& from, const Shape68& to, std::span<const int> indices) {
-  const double n = static_cast<double>(indices.size());
-  Eigen::Vector2d mf = Eigen::Vector2d::Zero(), mt = Eigen::Vector2d::Zero();
-  for (int i : indices) {
-    mf += from[i];
-    mt += to[i];
-  }
-  mf /= n;
-  mt /= n;
-  // For 2D similarity the optimum has the closed form sR = [[a,-b],[b,a]] with
-  // a = sum(f.t)/sum|f|^2, b = sum(f x t)/sum|f|^2 on centred points.
-  double a = 0, b = 0, ff = 0;
-  for (int i : indices) {
-    const Eigen::Vector2d f = from[i] - mf, t = to[i] - mt;
-    a += f.dot(t);
-    b += f.x() * t.y() - f.y() * t.x();
-    ff += f.squaredNorm();
-  }
+  const analysis::SimilarityFit fit = analysis::fitSimilarityLeastSquares(
+      static_cast<Eigen::Index>(indices.size()), [&](Eigen::Index k) { return from[indices[k]]; },
+      [&](Eigen::Index k) { return to[indices[k]]; });
   Similarity s;
-  if (ff <= 0) return s;
-  a /= ff;
-  b /= ff;
-  s.sR << a, -b, b, a;
-  s.t = mt - s.sR * mf;
+  if (fit.spread <= 0) return s;
+  s.sR << fit.a, -fit.b, fit.b, fit.a;
+  s.t = fit.meanTo - s.sR * fit.meanFrom;
   return s;
 }
 
