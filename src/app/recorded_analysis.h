@@ -4,11 +4,12 @@
 // same landmarks, pose and appearance, so the motion models and the reading can be studied on
 // exactly the recorded input (and a replay costs no tracking).
 //
-// Restored from each line: seq, ts_us, status, fit source, residual and iterations,
-// detector_ran, and when status is ok the 68 landmarks, the pose angles and (recorded with a
-// person model) the appearance vector. Not in the trace, so left at their defaults: the head
-// pose's scale and image translation and facesDetected; nothing after the analysis thread reads
-// them. The live run drops frames (latest-wins mailboxes), so some frames have no line: find()
+// Each line is read by analysis::readFitTrace (analysis/fitting/fit_trace.h): seq, ts_us,
+// status, fit source, residual and iterations, detector_ran, and when status is ok the 68
+// landmarks, the pose angles and (recorded with a person model) the appearance vector. Not in
+// the trace, so left at their defaults: the head pose's scale and image translation and
+// facesDetected; nothing after the analysis thread reads them. On top of the reader, a seq may
+// appear once only and every appearance vector has the same length. The live run drops frames (latest-wins mailboxes), so some frames have no line: find()
 // returns null for them. A torn last line (a recorder killed mid-write) is ignored and counted.
 //
 // Errors name the file and the line, e.g.

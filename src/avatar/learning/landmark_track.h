@@ -2,8 +2,11 @@
 //
 // Traces are JSON Lines written by `mimic replay --trace` (app/trace_writer.h), one object per
 // processed frame: {"seq":N,"ts_us":T,"status":"ok"|"lost","landmarks":[[x,y] x68],...}.
-// Unknown fields are ignored (the trace format only grows). Lost frames are kept, marked, so
-// gaps stay visible to the motion analysis (thesis 5.1.3 learns from tracked recordings).
+// Each line is decoded by analysis::parseFitTraceLine (analysis/fitting/fit_trace.h), without
+// requiring "seq" or "pose"; unknown fields are ignored (the trace format only grows). Landmarks
+// are taken as written (double). Blank lines are skipped; an unfinished last line is an error.
+// Lost frames are kept, marked, so gaps stay visible to the motion analysis (thesis 5.1.3 learns
+// from tracked recordings).
 #pragma once
 
 #include <cstdint>
