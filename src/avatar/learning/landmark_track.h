@@ -2,33 +2,23 @@
 //
 // Traces are JSON Lines written by `mimic replay --trace` (app/trace_writer.h), one object per
 // processed frame: {"seq":N,"ts_us":T,"status":"ok"|"lost","landmarks":[[x,y] x68],...}.
-// Unknown fields are ignored (the trace format only grows). Lost frames are kept, marked, so
-// gaps stay visible to the motion analysis (thesis 5.1.3 learns from tracked recordings).
+// Each line is decoded by analysis::parseFitTraceLine (analysis/fitting/fit_trace.h), without
+// requiring "seq" or "pose"; unknown fields are ignored (the trace format only grows). Landmarks
+// are taken as written (double). Blank lines are skipped; an unfinished last line is an error.
+// Lost frames are kept, marked, so gaps stay visible to the motion analysis (thesis 5.1.3 learns
+// from tracked recordings).
 #pragma once
 
-#include <Eigen/Core>
-#include <array>
 #include <cstdint>
 #include <istream>
 #include <string>
 #include <vector>
 
-#include "analysis/aam/shape_alignment.h"  // analysis::Landmarks
 #include "analysis/face_observation.h"
+#include "avatar/motion/motion_signals.h"  // Shape68
 #include "core/error.h"
 
 namespace mimic::avatar {
-
-constexpr int kMarkers = analysis::kNumLandmarks;  // 68 iBUG markers
-
-using Shape68 = std::array<Eigen::Vector2d, kMarkers>;
-
-// The analysis's landmarks (float pixels) as a Shape68.
-inline Shape68 toShape68(const analysis::Landmarks& px) {
-  Shape68 s{};
-  for (int i = 0; i < kMarkers; ++i) s[i] = {px[i].x, px[i].y};
-  return s;
-}
 
 // What it represents: one recording's landmarks in image pixels, frame by frame.
 // Guarantees (from the readers): timestamps strictly increasing; landmarksPx[i] is all zero
