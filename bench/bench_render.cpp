@@ -58,7 +58,7 @@ void BM_RenderComposedView720p(benchmark::State& state) {
     weights[*model.findChannel("jawOpen")] = 0.5f + 0.5f * std::sin(t);
     weights[*model.findChannel("mouthSmileLeft")] = 0.5f + 0.5f * std::cos(t);
     weights[*model.findChannel("eyeBlinkLeft")] = std::fmod(t, 3.0f) < 0.3f ? 1.0f : 0.0f;
-    (*renderer)->render(weights, {0.3f * std::sin(t), 0.1f * std::cos(t), 0}, avatarImage);
+    (*renderer)->render(weights, {17.2f * std::sin(t), 5.7f * std::cos(t), 0}, avatarImage);
     disk.point = {0.6f * std::cos(t), 0.6f * std::sin(t)};
     disk.trail.push_back(disk.point);
     if (disk.trail.size() > 30) disk.trail.erase(disk.trail.begin());
@@ -143,7 +143,7 @@ void BM_RenderAvatarPanel(benchmark::State& state) {
     const float t = frame++ * 0.05f;
     weights[*model.findChannel("jawOpen")] = 0.5f + 0.5f * std::sin(t);
     weights[*model.findChannel("mouthSmileLeft")] = 0.5f + 0.5f * std::cos(t);
-    (*renderer)->render(weights, {0.3f * std::sin(t), 0.1f * std::cos(t), 0}, image);
+    (*renderer)->render(weights, {17.2f * std::sin(t), 5.7f * std::cos(t), 0}, image);
     benchmark::DoNotOptimize(image.data);
   }
 }

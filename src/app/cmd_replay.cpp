@@ -27,25 +27,27 @@ void addRunOptions(CLI::App* cmd, RunOptions& o, bool personRequired) {
                                  "Person model from `mimic calibrate`: read expressions on its "
                                  "manifold (disk widget, trace \"manifold\", drag to control)");
   if (personRequired) person->required();
-  cmd->add_option("--avatar", o.avatar, "glTF/GLB avatar (default: the generated head)");
-  cmd->add_option("--avatar-landmarks", o.avatarLandmarks,
+  cmd->add_option("--avatar", o.avatar.path, "glTF/GLB avatar (default: the generated head)");
+  cmd->add_option("--avatar-landmarks", o.avatar.landmarksPath,
                   "The avatar's 68 landmark vertices (JSON, mimic.avatar_landmarks; default: "
                   "<avatar>.landmarks.json beside it, else found automatically and cached). From "
                   "a file, ARKit avatars are solved on them too, else by name; none: no search");
-  cmd->add_option("--dynamics", o.dynamics,
+  cmd->add_option("--dynamics", o.avatar.dynamicsPath,
                   "Motion-model parameters from `mimic train-dynamics` (default: the person model's, "
                   "else the shipped config/dynamics_default.json)");
   cmd->add_option("--view-size", o.viewSize, "Composed view size, e.g. --view-size 1280 720")
       ->expected(2)
       ->check(CLI::Range(64, 8192))
       ->capture_default_str();
-  cmd->add_option("--seed", o.seed, "Seed of the motion noise (same seed, same motion)")
+  cmd->add_option("--seed", o.avatar.seed, "Seed of the motion noise (same seed, same motion)")
       ->capture_default_str();
   cmd->add_option("--tracker", o.tracker,
                   "aam: the person model's 2.5D AAM fitter (the default with --person), dlib: "
                   "dlib's landmarks on every frame (the default without)")
       ->check(CLI::IsMember({"aam", "dlib"}));
-  cmd->add_option("--drive", o.drive,
+  // Parsed here, once, into the mode (nothing downstream reads the option's text).
+  cmd->add_option_function<std::string>(
+         "--drive", [&o](const std::string& name) { o.avatar.drive = avatar::parseDriveMode(name); },
                   "How the avatar imitates (needs --person): mimic (the default: the face's point "
                   "on the expression manifold through the avatar's control map and the motion "
                   "models) or retarget (the appearance through the map A, frame by frame); `d` "
@@ -160,11 +162,7 @@ void run(const char* mode, capture::FrameSource& source, const core::Config& con
   options.reader = reader ? &*reader : nullptr;
   options.readLayout = readLayout;
   options.viewSize = {o.viewSize.at(0), o.viewSize.at(1)};
-  options.avatarPath = o.avatar;
-  options.avatarLandmarksPath = o.avatarLandmarks;
-  options.dynamicsPath = o.dynamics;
-  options.seed = o.seed;
-  options.drive = o.drive;
+  options.avatar = o.avatar;
   options.live = live;
   options.headless = o.headless;
   options.outPath = o.out;

@@ -23,20 +23,7 @@ core::Result<ChosenDynamics> loadFile(const std::string& path) {
 
 core::Result<ChosenDynamics> chooseDynamics(const std::string& explicitPath,
                                             const analysis::PersonModel* person) {
-  if (!explicitPath.empty()) return loadFile(explicitPath);
-  if (person && !person->motionDynamics.empty()) {
-    const std::string name = "person model (" + person->sourceVideo + ")";
-    const nlohmann::json j =
-        nlohmann::json::parse(person->motionDynamics, nullptr, /*allow_exceptions=*/false);
-    if (j.is_discarded()) return core::fail(name + ": motion dynamics are not valid JSON");
-    auto p = avatar::dynamicsFromJson(j, name + " motion dynamics");
-    if (!p) return std::unexpected(p.error());
-    return ChosenDynamics{std::move(*p), name};
-  }
-  const std::string shipped = shippedDynamicsPath();
-  if (std::filesystem::exists(shipped)) return loadFile(shipped);
-  spdlog::warn("{}: not found; the avatar moves with generic (not learned) dynamics", shipped);
-  return ChosenDynamics{avatar::makeGenericDynamics(), "generic"};
+  return avatar::chooseDynamics(explicitPath, person, shippedDynamicsPath());
 }
 
 void appendObservation(avatar::LandmarkTrack& track, const analysis::FaceObservation& obs) {

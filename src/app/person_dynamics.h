@@ -1,15 +1,15 @@
 // Which motion dynamics drive the avatar, and calibrate's adaptation of them to the person
 // (issue 4, item 7; avatar/motion/person_adaptation.h).
 //
-// Choice, first that applies: an explicit --dynamics file; the person model's own dynamics
-// (written by `mimic calibrate`); the shipped config/dynamics_default.json; the generic hand-set
-// dynamics (with a warning) when that file is missing.
+// The choice of dynamics itself is the avatar rig's (avatar/drive/dynamics_choice.h); here it is
+// bound to this build's shipped file.
 #pragma once
 
 #include <string>
 
 #include "analysis/face_observation.h"
 #include "analysis/person_model/person_model.h"
+#include "avatar/drive/dynamics_choice.h"
 #include "avatar/motion/dynamics_params.h"
 #include "avatar/motion/landmark_track.h"
 #include "core/error.h"
@@ -18,11 +18,9 @@ namespace mimic::app {
 
 std::string shippedDynamicsPath();
 
-struct ChosenDynamics {
-  avatar::DynamicsParams params;
-  std::string source;  // for the log: the file, "person model <video>", or "generic"
-};
+using ChosenDynamics = avatar::ChosenDynamics;
 
+// avatar::chooseDynamics with shippedDynamicsPath().
 core::Result<ChosenDynamics> chooseDynamics(const std::string& explicitPath,
                                             const analysis::PersonModel* person);
 

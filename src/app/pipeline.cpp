@@ -7,11 +7,10 @@
 #include <spdlog/spdlog.h>
 #include <thread>
 
-#include "app/trace_writer.h"
 #include "core/channel.h"
 #include "core/clock.h"
 #include "core/stage_timings.h"
-#include "app/presenter.h"
+#include "app/main_thread.h"
 
 namespace mimic::app {
 namespace {
@@ -23,15 +22,6 @@ extern "C" void onSignal(int) { gInterrupt.store(true); }
 struct CapturedFrame {
   capture::FramePtr frame;
   core::StageTimings timings;
-};
-
-struct AnalysedFrame {
-  capture::FramePtr frame;
-  analysis::FaceFit face;
-  analysis::ExpressionReading reading;
-  core::StageTimings timings;
-  int64_t analysedUs = 0;  // monotonic: the analysis thread finished this frame
-  int64_t analysisUs = 0;  // time spent tracking and reading it
 };
 
 template <class T>
@@ -62,18 +52,152 @@ class RateMeter {
   int count_ = 0;
 };
 
-// The trace's "avatar" field: the pose the presenter's driver shows after this frame.
-const TraceWriter::Avatar* avatarTrace(const Presenter* presenter, TraceWriter::Avatar& out) {
-  const avatar::AvatarDriver* driver = presenter ? presenter->driver() : nullptr;
-  if (!driver) return nullptr;
-  constexpr float kRadToDeg = 57.29577951f;
-  out.drive = avatar::toString(driver->mode());
-  out.weights = driver->weights();
-  out.names = presenter->channelNames();
-  out.yawDeg = driver->head().yawRad * kRadToDeg;
-  out.pitchDeg = driver->head().pitchRad * kRadToDeg;
-  out.rollDeg = driver->head().rollRad * kRadToDeg;
-  return &out;
+// What the three threads share for one run.
+struct Run {
+  std::unique_ptr<core::Channel<CapturedFrame>> captured;
+  std::unique_ptr<core::Channel<AnalysedFrame>> analysed;
+  std::optional<core::Error> sourceError;
+  std::optional<core::Error> recordError;  // options.onCaptured failed
+  std::atomic<int64_t> framesCaptured{0};
+  std::atomic<int64_t> framesUnanalysed{0};  // recorded analysis: frames it has no line for
+  std::atomic<bool> trackerEnabled{true};    // the 't' shortcut
+  // --max-frames counts captured frames where nothing is dropped (replay) or every captured
+  // frame is kept (a recording), processed frames in live runs (the mailbox drops some).
+  bool countCaptured = true;
+};
+
+// The capture thread: the source's frames into the analysis channel (and to onCaptured first).
+void captureLoop(capture::FrameSource& source, const PipelineOptions& options, Run& run) {
+  for (;;) {
+    // Live: the main thread counts (the mailboxes drop frames a slow stage has no time for).
+    if (run.countCaptured && options.maxFrames >= 0 &&
+        run.framesCaptured.load() >= options.maxFrames)
+      break;
+    const int64_t t0 = core::monotonicNowUs();
+    auto next = source.next();
+    if (!next) {
+      run.sourceError = next.error();
+      break;
+    }
+    if (!next->has_value()) break;
+    CapturedFrame item;
+    item.timings.set("capture", core::monotonicNowUs() - t0);
+    item.frame = std::make_shared<const capture::Frame>(std::move(**next));
+    if (options.onCaptured) {
+      if (auto recorded = options.onCaptured(*item.frame); !recorded) {
+        run.recordError = recorded.error();
+        break;
+      }
+    }
+    ++run.framesCaptured;
+    if (!run.captured->push(std::move(item))) break;
+  }
+  run.captured->close();
+}
+
+// The analysis thread: each frame tracked (or its recorded analysis looked up) and read.
+void analysisLoop(analysis::FitTracker* tracker, const PipelineOptions& options, Run& run) {
+  while (auto item = run.captured->pop()) {
+    const int64_t t0 = core::monotonicNowUs();
+    AnalysedFrame out;
+    const analysis::FaceFit* recorded = nullptr;
+    if (options.recorded) {
+      recorded = options.recorded->find(item->frame->seq);
+      if (!recorded) {  // the live run never analysed this frame
+        ++run.framesUnanalysed;
+        continue;
+      }
+    }
+    if (!run.trackerEnabled.load(std::memory_order_relaxed)) {
+      out.face.seq = item->frame->seq;
+      out.face.timestampUs = item->frame->timestampUs;
+    } else if (recorded) {
+      out.face = *recorded;
+    } else {
+      out.face = tracker->track(item->frame->bgr, item->frame->seq, item->frame->timestampUs);
+    }
+    out.timings = item->timings;
+    out.timings.set(recorded ? "recorded" : "track", core::monotonicNowUs() - t0);
+    if (options.reader && out.face.ok() &&
+        out.face.appearance.size() == options.reader->model().aam.appearance.numModes()) {
+      const int64_t t1 = core::monotonicNowUs();
+      out.reading = options.reader->readAppearance(out.face.appearance);
+      out.timings.set("read", core::monotonicNowUs() - t1);
+    }
+    out.frame = std::move(item->frame);
+    out.analysedUs = core::monotonicNowUs();
+    out.analysisUs = out.analysedUs - t0;
+    if (!run.analysed->push(std::move(out))) break;
+  }
+  run.analysed->close();
+}
+
+MainThreadOptions mainThreadOptions(capture::FrameSource& source, const core::Config& config,
+                                    const PipelineOptions& options, bool trace) {
+  MainThreadOptions m;
+  PresenterOptions& view = m.view;
+  view.layout = options.readLayout ? render::ViewLayout::kRead : render::ViewLayout::kImitate;
+  view.viewSize = options.viewSize;
+  view.window = !options.headless;
+  view.title = options.title;
+  view.outPath = options.outPath;
+  view.codec = config.output.codec;
+  view.fps = source.nominalFps();
+  view.source = source.describe();
+  m.draw = !options.headless || !options.outPath.empty();
+  // Headless with only a trace, the avatar is still driven (the trace's "avatar").
+  m.avatar = !options.readLayout && (m.draw || trace);
+  m.spec = options.avatar;
+  m.live = options.live;
+  return m;
+}
+
+// The main thread until the analysis ends, the user interrupts, or an output fails: each
+// analysed frame through the main thread's stages, the avatar at display rate in between.
+core::Result<void> mainLoop(MainThread& main, const PipelineOptions& options, Run& run,
+                            RunStats& stats, PipelineSummary& summary,
+                            const std::function<void()>& stopUpstream) {
+  RateMeter rate;
+  AnalysedFrame item;
+  constexpr int64_t kMinRefreshUs = 16667;
+  int64_t lastDrawEndUs = 0, lastRefreshCostUs = 0;  // the main thread's last draw
+  for (;;) {
+    if (gInterrupt.load() || main.closeRequested()) {
+      summary.interrupted = true;
+      stopUpstream();
+      return {};
+    }
+    const core::PopStatus status = run.analysed->popFor(item, std::chrono::milliseconds(10));
+    if (status == core::PopStatus::kTimeout) {
+      // In a window the avatar moves at display rate between analysis results: at most 60 times
+      // a second, and never busier than half the time (a software renderer takes tens of ms a
+      // panel, and the next frame and the analysis thread need the cores too).
+      const int64_t now = core::monotonicNowUs();
+      if (!options.headless &&
+          now - lastDrawEndUs >= std::max<int64_t>(kMinRefreshUs, lastRefreshCostUs)) {
+        if (auto shown = main.idle(now); !shown) return shown;
+        lastDrawEndUs = core::monotonicNowUs();
+        lastRefreshCostUs = lastDrawEndUs - now;
+      }
+      continue;
+    }
+    if (status == core::PopStatus::kClosed) return {};
+
+    const int64_t t0 = core::monotonicNowUs();
+    const double fps = rate.tick(t0);
+    int64_t displayedUs = 0, latencyUs = 0;
+    if (auto shown = main.frame(item, fps, displayedUs, latencyUs); !shown) return shown;
+    lastDrawEndUs = displayedUs;
+    stats.add(displayedUs, latencyUs, item.analysisUs, displayedUs - t0);
+    ++summary.framesProcessed;
+    if (item.face.ok()) ++summary.framesTracked;
+    if (item.reading.valid) ++summary.framesRead;
+    if (!run.countCaptured && options.maxFrames >= 0 &&
+        summary.framesProcessed >= options.maxFrames) {
+      stopUpstream();
+      return {};
+    }
+  }
 }
 
 }  // namespace
@@ -98,219 +222,52 @@ core::Result<PipelineSummary> runPipeline(capture::FrameSource& source,
     if (!opened) return std::unexpected(opened.error());
     trace.emplace(std::move(*opened));
   }
-
-  PresenterOptions view;
-  view.layout = options.readLayout ? render::ViewLayout::kRead : render::ViewLayout::kImitate;
-  view.viewSize = options.viewSize;
-  view.window = !options.headless;
-  view.title = options.title;
-  view.outPath = options.outPath;
-  view.codec = config.output.codec;
-  view.fps = source.nominalFps();
-  view.avatarPath = options.avatarPath;
-  view.avatarLandmarksPath = options.avatarLandmarksPath;
-  view.dynamicsPath = options.dynamicsPath;
-  view.seed = options.seed;
-  view.source = source.describe();
-  view.drive = options.drive;
-  view.draw = !options.headless || !options.outPath.empty();
-  std::unique_ptr<Presenter> presenter;
-  // Headless with only a trace, the presenter still drives the avatar (the trace's "avatar").
-  const bool wantPresenter = !options.headless || !options.outPath.empty() || trace;
-  // A replay creates it (avatar loaded, window opened) before capture starts, so that its first
-  // frames do not wait seconds in the blocking queues and carry the start-up as latency. A live
-  // run starts capturing first: the mailboxes keep replacing the camera's stale start-up frames
-  // while the presenter loads (a recording saves them all), and the first frame shown is fresh.
-  if (wantPresenter && !options.live) {
-    auto created = Presenter::create(view, options.reader);
-    if (!created) return std::unexpected(created.error());
-    presenter = std::move(*created);
+  Run run;
+  MainThread main(mainThreadOptions(source, config, options, trace.has_value()), options.reader,
+                  trace ? &*trace : nullptr, run.trackerEnabled);
+  // A replay opens the main thread's stages (avatar loaded, window opened) before capture
+  // starts, so that its first frames do not wait seconds in the blocking queues and carry the
+  // start-up as latency. A live run starts capturing first: the mailboxes keep replacing the
+  // camera's stale start-up frames while the avatar loads (a recording saves them all), and the
+  // first frame shown is fresh.
+  if (!options.live) {
+    if (auto opened = main.open(); !opened) return std::unexpected(opened.error());
   }
-
-  auto captured = makeChannel<CapturedFrame>(options.live, config.pipeline.queueCapacity);
-  auto analysed = makeChannel<AnalysedFrame>(options.live, config.pipeline.queueCapacity);
-  std::optional<core::Error> sourceError;
-  std::optional<core::Error> recordError;  // options.onCaptured failed
-  std::atomic<int64_t> framesCaptured{0};
-  // --max-frames counts captured frames where nothing is dropped (replay) or every captured frame
-  // is kept (a recording), processed frames in live runs (the mailbox drops some).
-  const bool countCaptured = !options.live || static_cast<bool>(options.onCaptured);
+  run.captured = makeChannel<CapturedFrame>(options.live, config.pipeline.queueCapacity);
+  run.analysed = makeChannel<AnalysedFrame>(options.live, config.pipeline.queueCapacity);
+  run.countCaptured = !options.live || static_cast<bool>(options.onCaptured);
   const int64_t startUs = core::monotonicNowUs();
+  std::thread captureThread([&] { captureLoop(source, options, run); });
+  std::thread analysisThread([&] { analysisLoop(tracker, options, run); });
 
-  std::thread captureThread([&] {
-    for (;;) {
-      // Live: the main thread counts (the mailboxes drop frames a slow stage has no time for).
-      if (countCaptured && options.maxFrames >= 0 && framesCaptured.load() >= options.maxFrames)
-        break;
-      const int64_t t0 = core::monotonicNowUs();
-      auto next = source.next();
-      if (!next) {
-        sourceError = next.error();
-        break;
-      }
-      if (!next->has_value()) break;
-      CapturedFrame item;
-      item.timings.set("capture", core::monotonicNowUs() - t0);
-      item.frame = std::make_shared<const capture::Frame>(std::move(**next));
-      if (options.onCaptured) {
-        if (auto recorded = options.onCaptured(*item.frame); !recorded) {
-          recordError = recorded.error();
-          break;
-        }
-      }
-      ++framesCaptured;
-      if (!captured->push(std::move(item))) break;
-    }
-    captured->close();
-  });
-
-  std::atomic<bool> trackerEnabled{true};  // the 't' shortcut
-  std::atomic<int64_t> framesUnanalysed{0};  // recorded analysis: frames it has no line for
-  std::thread analysisThread([&] {
-    while (auto item = captured->pop()) {
-      const int64_t t0 = core::monotonicNowUs();
-      AnalysedFrame out;
-      const analysis::FaceFit* recorded = nullptr;
-      if (options.recorded) {
-        recorded = options.recorded->find(item->frame->seq);
-        if (!recorded) {  // the live run never analysed this frame
-          ++framesUnanalysed;
-          continue;
-        }
-      }
-      if (!trackerEnabled.load(std::memory_order_relaxed)) {
-        out.face.seq = item->frame->seq;
-        out.face.timestampUs = item->frame->timestampUs;
-      } else if (recorded) {
-        out.face = *recorded;
-      } else {
-        out.face = tracker->track(item->frame->bgr, item->frame->seq, item->frame->timestampUs);
-      }
-      out.timings = item->timings;
-      out.timings.set(recorded ? "recorded" : "track", core::monotonicNowUs() - t0);
-      if (options.reader && out.face.ok() &&
-          out.face.appearance.size() == options.reader->model().aam.appearance.numModes()) {
-        const int64_t t1 = core::monotonicNowUs();
-        out.reading = options.reader->readAppearance(out.face.appearance);
-        out.timings.set("read", core::monotonicNowUs() - t1);
-      }
-      out.frame = std::move(item->frame);
-      out.analysedUs = core::monotonicNowUs();
-      out.analysisUs = out.analysedUs - t0;
-      if (!analysed->push(std::move(out))) break;
-    }
-    analysed->close();
-  });
-
-  // Main thread: the presenter (GLFW needs the main thread) and the trace.
+  // Main thread: the avatar, the presenter (GLFW needs the main thread) and the trace.
   auto stopUpstream = [&] {
     source.interrupt();
-    captured->close();
-    analysed->close();
+    run.captured->close();
+    run.analysed->close();
   };
-  core::Result<void> outcome;
-  if (wantPresenter && options.live) {
-    auto created = Presenter::create(view, options.reader);
-    if (!created) {
-      outcome = std::unexpected(created.error());
-      stopUpstream();
-    } else {
-      presenter = std::move(*created);
-    }
-  }
-  RateMeter rate;
-  AnalysedFrame item;
-  TraceWriter::Avatar avatar;
   auto stats = std::make_shared<RunStats>(startUs, options.reportEveryUs);
-  double lastLatencyMs = -1;  // the HUD shows the previous frame's (this one is not shown yet)
-  constexpr int64_t kMinRefreshUs = 16667;
-  int64_t lastDrawEndUs = 0, lastRefreshCostUs = 0;  // the main thread's last draw
-  while (outcome) {
-    if (gInterrupt.load() || (presenter && presenter->closeRequested())) {
-      summary.interrupted = true;
-      stopUpstream();
-      break;
-    }
-    const core::PopStatus status = analysed->popFor(item, std::chrono::milliseconds(10));
-    if (status == core::PopStatus::kTimeout) {
-      // In a window the avatar moves at display rate between analysis results: at most 60 times
-      // a second, and never busier than half the time (a software renderer takes tens of ms a
-      // panel, and the next frame and the analysis thread need the cores too).
-      const int64_t now = core::monotonicNowUs();
-      if (presenter && !options.headless &&
-          now - lastDrawEndUs >= std::max<int64_t>(kMinRefreshUs, lastRefreshCostUs)) {
-        if (auto shown = presenter->refresh(now); !shown) {
-          outcome = shown;
-          stopUpstream();
-          break;
-        }
-        lastDrawEndUs = core::monotonicNowUs();
-        lastRefreshCostUs = lastDrawEndUs - now;
-      }
-      continue;
-    }
-    if (status == core::PopStatus::kClosed) break;
-
-    const int64_t t0 = core::monotonicNowUs();
-    const double fps = rate.tick(t0);
-    if (presenter) {
-      if (auto shown = presenter->present(*item.frame, item.face, item.reading, fps, lastLatencyMs);
-          !shown) {
-        outcome = shown;
-        stopUpstream();
-        break;
-      }
-      trackerEnabled.store(presenter->trackerEnabled(), std::memory_order_relaxed);
-    }
-    const int64_t displayedUs = core::monotonicNowUs();
-    lastDrawEndUs = displayedUs;
-    item.timings.set("render", displayedUs - t0);
-    // A camera's stamp is on the monotonic clock; a file's media time is not: its frames count
-    // from when the source handed them out.
-    const int64_t glassUs = options.live ? item.frame->timestampUs : item.frame->arrivalUs;
-    const int64_t latencyUs = displayedUs - glassUs;
-    lastLatencyMs = latencyUs / 1000.0;
-    stats->add(displayedUs, latencyUs, item.analysisUs, displayedUs - t0);
-    if (trace) {
-      const TraceWriter::Times times{item.frame->timestampUs, item.frame->arrivalUs,
-                                     item.analysedUs, displayedUs, latencyUs};
-      if (options.reader) {
-        const analysis::ExpressionReading& r = item.reading;
-        TraceWriter::Manifold m{r.valid, r.point.x, r.point.y, r.radius, r.error,
-                                r.nearestDirection, options.reader->label(r.nearestDirection)};
-        trace->write(item.face, item.timings, &m, avatarTrace(presenter.get(), avatar), &times);
-      } else {
-        trace->write(item.face, item.timings, nullptr, avatarTrace(presenter.get(), avatar),
-                     &times);
-      }
-    }
-    ++summary.framesProcessed;
-    if (item.face.ok()) ++summary.framesTracked;
-    if (item.reading.valid) ++summary.framesRead;
-    if (!countCaptured && options.maxFrames >= 0 && summary.framesProcessed >= options.maxFrames) {
-      stopUpstream();
-      break;
-    }
-  }
+  core::Result<void> outcome;
+  if (options.live) outcome = main.open();
+  if (outcome) outcome = mainLoop(main, options, run, *stats, summary, stopUpstream);
+  if (!outcome) stopUpstream();
   captureThread.join();
   analysisThread.join();
 
-  summary.framesCaptured = framesCaptured.load();
-  summary.framesDropped = static_cast<int64_t>(captured->dropped() + analysed->dropped());
-  summary.framesUnanalysed = framesUnanalysed.load();
+  summary.framesCaptured = run.framesCaptured.load();
+  summary.framesDropped = static_cast<int64_t>(run.captured->dropped() + run.analysed->dropped());
+  summary.framesUnanalysed = run.framesUnanalysed.load();
   summary.seconds = (core::monotonicNowUs() - startUs) / 1e6;
-  summary.sourceError = sourceError;
+  summary.sourceError = run.sourceError;
   stats->finish(core::monotonicNowUs());
   summary.stats = stats;
   if (!outcome) return std::unexpected(outcome.error());
   // Complete the outputs even after a broken source or Ctrl-C: what was processed is kept.
-  if (presenter) {
-    if (auto done = presenter->finish(); !done) return std::unexpected(done.error());
-  }
+  if (auto done = main.finish(); !done) return std::unexpected(done.error());
   if (trace) {
     if (auto done = trace->finish(); !done) return std::unexpected(done.error());
   }
-  if (recordError) return std::unexpected(*recordError);
+  if (run.recordError) return std::unexpected(*run.recordError);
   return summary;
 }
 

@@ -1,6 +1,6 @@
 // The pipeline: capture thread -> analysis thread (FitTracker: the 2.5D AAM fit, or dlib,
 // -> FaceFit; with a person model the manifold reading of its appearance vector) -> main thread
-// (Presenter: motion models, avatar, composed view, sinks; trace).
+// (app/main_thread.h: AvatarDriver -> AvatarPose -> {Presenter: composed view, sinks; trace}).
 //
 // Live runs use latest-wins mailboxes (a slow stage drops frames, never adds latency);
 // replay runs use blocking bounded queues (nothing dropped, deterministic output). Every
@@ -25,6 +25,7 @@
 #include "analysis/person_model/expression_reader.h"
 #include "app/recorded_analysis.h"
 #include "app/run_stats.h"
+#include "avatar/drive/avatar_spec.h"
 #include "capture/frame_source.h"
 #include "core/config.h"
 #include "core/error.h"
@@ -43,11 +44,7 @@ struct PipelineOptions {
   const analysis::ExpressionReader* reader = nullptr;  // person model: read expressions
   bool readLayout = false;    // camera + large disk (mimic read) instead of camera + avatar
   cv::Size viewSize{1280, 720};
-  std::string avatarPath;     // empty = generated default head
-  std::string avatarLandmarksPath;  // sidecar landmark file; empty = beside the avatar, if any
-  std::string dynamicsPath;   // empty = config/dynamics_default.json
-  uint64_t seed = 1;
-  std::string drive;          // "mimic", "retarget", "" = mimic with a person model
+  avatar::AvatarSpec avatar;  // as the CLI parsed it (avatar/drive/avatar_spec.h)
   // Recording (mimic record): called on the capture thread with every captured frame before it
   // enters the analysis mailbox, so it sees the frames live mode drops; an error stops the run
   // and is returned after the outputs are completed.

@@ -3,15 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
 #include <opencv2/imgproc.hpp>
 #include <spdlog/spdlog.h>
 
-#include "avatar/model/default_head.h"
-#include "avatar/model/gltf_loader.h"
-#include "app/person_dynamics.h"
-#include "core/clock.h"
-#include "render/gl/avatar_correspondence.h"
 
 namespace mimic::app {
 namespace {
@@ -34,7 +28,8 @@ Presenter::~Presenter() {
 }
 
 core::Result<std::unique_ptr<Presenter>> Presenter::create(
-    const PresenterOptions& options, const analysis::ExpressionReader* reader) {
+    const PresenterOptions& options, const analysis::ExpressionReader* reader,
+    const avatar::AvatarModel* avatar) {
   std::unique_ptr<Presenter> p(new Presenter(options, reader));
   if (reader) {
     for (size_t i = 0; i < reader->directionAngles().size(); ++i) {
@@ -43,69 +38,18 @@ core::Result<std::unique_ptr<Presenter>> Presenter::create(
           {reader->directionAngles()[i], label.empty() ? "d" + std::to_string(i) : label});
     }
   }
-  if (options.layout == render::ViewLayout::kImitate) {
-    // The avatar: model, motion models, offscreen renderer.
-    bool arkitByName = false;  // found landmarks: ARKit avatars still go by name (avatar_driver.h)
-    if (!options.avatarPath.empty()) {
-      auto loaded = avatar::loadGltf(options.avatarPath);
-      if (!loaded) return std::unexpected(loaded.error());
-      for (const std::string& w : loaded->warnings) spdlog::warn("{}: {}", options.avatarPath, w);
-      p->avatarModel_.emplace(std::move(*loaded));
-      // Its landmark vertices: from the file, a sidecar, the cache, or found on a render.
-      render::CorrespondenceOptions correspondence;
-      correspondence.sidecarPath = options.avatarLandmarksPath;
-      auto landmarks = render::resolveLandmarks(*p->avatarModel_, correspondence);
-      if (!landmarks) return std::unexpected(landmarks.error());
-      for (const std::string& w : landmarks->warnings) spdlog::warn("{}", w);
-      std::fprintf(stderr, "avatar landmarks: %s\n", landmarks->message.c_str());
-      arkitByName = landmarks->source == render::LandmarkSource::kDetected ||
-                    landmarks->source == render::LandmarkSource::kCache;
+  if (avatar && options.layout == render::ViewLayout::kImitate) {
+    auto gl = render::GlContext::createHidden();
+    if (!gl) {
+      spdlog::warn("avatar panel disabled: {}", gl.error().message);
     } else {
-      p->avatarModel_.emplace(avatar::toAvatarModel(avatar::buildDefaultHead()));
-    }
-    auto dynamics = chooseDynamics(options.dynamicsPath, reader ? &reader->model() : nullptr);
-    if (!dynamics) return std::unexpected(dynamics.error());
-    std::fprintf(stderr, "motion dynamics: %s\n", dynamics->source.c_str());
-    auto driver = avatar::AvatarDriver::create(*p->avatarModel_, dynamics->params, options.seed,
-                                               reader, arkitByName);
-    if (!driver) return std::unexpected(driver.error());
-    p->driver_.emplace(std::move(*driver));
-    if (!p->driver_->expressionNote().empty())
-      spdlog::warn("{}", p->driver_->expressionNote());
-    if (!options.drive.empty()) {
-      const avatar::DriveMode wanted =
-          options.drive == "retarget" ? avatar::DriveMode::kRetarget : avatar::DriveMode::kMimic;
-      if (!p->driver_->supports(wanted))
-        return core::fail("--drive " + options.drive + " needs a person model (--person) and " +
-                          "an avatar whose expressions can be solved: " +
-                          (p->driver_->expressionNote().empty() ? std::string("no person model")
-                                                                : p->driver_->expressionNote()));
-      p->driver_->setMode(wanted);
-    }
-    if (const avatar::RetargetMap* map = p->driver_->retargetMap())
-      std::fprintf(stderr,
-                   "avatar expression space: %d poses of the reduced database, %d modes; map A on "
-                   "%d human components (ACD), held-out weight error %.3f (neutral: %.3f)\n",
-                   map->databaseSize(), map->avatarModes(), map->regressors(),
-                   map->heldOutRmse(), map->heldOutNeutralRmse());
-    std::fprintf(stderr, "avatar drive: %s (expressions through: %s)\n",
-                 avatar::toString(p->driver_->mode()),
-                 p->driver_->route().empty() ? "nothing, head pose only" : p->driver_->route().c_str());
-    for (const avatar::MorphChannel& c : p->avatarModel_->channels) p->channelNames_.push_back(c.name);
-    if (options.draw) {
-      auto gl = render::GlContext::createHidden();
-      if (!gl) {
-        spdlog::warn("avatar panel disabled: {}", gl.error().message);
+      p->gl_ = std::move(*gl);
+      auto renderer = render::AvatarRenderer::create(*avatar, p->composer_.avatarRect().size());
+      if (!renderer) {
+        spdlog::warn("avatar panel disabled: {}", renderer.error().message);
       } else {
-        p->gl_ = std::move(*gl);
-        auto renderer =
-            render::AvatarRenderer::create(*p->avatarModel_, p->composer_.avatarRect().size());
-        if (!renderer) {
-          spdlog::warn("avatar panel disabled: {}", renderer.error().message);
-        } else {
-          p->renderer_ = std::move(*renderer);
-          std::fprintf(stderr, "avatar renderer: %s\n", p->renderer_->describe().c_str());
-        }
+        p->renderer_ = std::move(*renderer);
+        std::fprintf(stderr, "avatar renderer: %s\n", p->renderer_->describe().c_str());
       }
     }
   }
@@ -122,8 +66,11 @@ core::Result<std::unique_ptr<Presenter>> Presenter::create(
   return p;
 }
 
-std::span<const float> Presenter::avatarWeights() const {
-  return driver_ ? driver_->weights() : std::span<const float>{};
+void Presenter::pollInput() {
+  if (!window_) return;
+  events_.clear();
+  window_->takeEvents(events_);
+  for (const render::InputEvent& e : events_) controller_.handle(e);
 }
 
 void Presenter::updateManifold(const analysis::ExpressionReading& reading) {
@@ -166,33 +113,13 @@ void Presenter::updateManifold(const analysis::ExpressionReading& reading) {
 
 core::Result<void> Presenter::present(const capture::Frame& frame,
                                       const analysis::FaceFit& face,
-                                      const analysis::ExpressionReading& reading, double fps,
+                                      const analysis::ExpressionReading& reading,
+                                      const avatar::AvatarPose* pose, double fps,
                                       double latencyMs) {
-  if (window_) {
-    events_.clear();
-    window_->takeEvents(events_);
-    for (const render::InputEvent& e : events_) controller_.handle(e);
-  }
   const bool control = controller_.mode() == ControlMode::kControl && reader_;
-  // Headless, the motion models run on the frames' clock (deterministic replays); in a window on
-  // the monotonic clock, which refresh() also uses between frames.
-  const int64_t nowUs = window_ ? core::monotonicNowUs() : frame.timestampUs;
-  const double dt = lastStepUs_ < 0 ? 0.0 : std::max<int64_t>(0, nowUs - lastStepUs_) / 1e6;
-  lastStepUs_ = nowUs;
-  if (driver_) {
-    if (controller_.driveSwitches() != driveSwitches_) {
-      driveSwitches_ = controller_.driveSwitches();
-      driver_->setMode(driver_->mode() == avatar::DriveMode::kRetarget ? avatar::DriveMode::kMimic
-                                                                      : avatar::DriveMode::kRetarget);
-    }
-    driver_->setNoise(controller_.noiseEnabled());
-    if (control) driver_->observeDisk(controller_.controlPoint());
-    else driver_->observe(face, reading);
-    driver_->step(dt);
-    if (renderer_ && controller_.toggles().avatar) {
-      gl_->makeCurrent();  // the window sink makes its own context current when it shows
-      renderer_->render(driver_->weights(), driver_->head(), avatarImage_);
-    }
+  if (pose && renderer_ && controller_.toggles().avatar) {
+    gl_->makeCurrent();  // the window sink makes its own context current when it shows
+    renderer_->render(pose->weights, pose->head, avatarImage_);
   }
   if (reader_) updateManifold(reading);
   if (control && controller_.controlRevision() != faceRevision_) {
@@ -201,7 +128,6 @@ core::Result<void> Presenter::present(const capture::Frame& frame,
     cv::cvtColor(faceGrey_, faceInset_, cv::COLOR_GRAY2BGR);
     faceRevision_ = controller_.controlRevision();
   }
-  if (!options_.draw) return {};  // a trace-only run: nothing to compose
   render::ViewInput in;
   in.cameraBgr = &frame.bgr;
   in.face = &face;
@@ -214,7 +140,7 @@ core::Result<void> Presenter::present(const capture::Frame& frame,
                       : face.status == analysis::FitStatus::kLost ? "lost"
                                                                   : "not converged") +
                      "   mode: " + controller_.modeText() +
-                     (driver_ ? std::string("   drive: ") + avatar::toString(driver_->mode()) : "");
+                     (pose ? std::string("   drive: ") + avatar::toString(pose->drive) : "");
   in.faceInset = control ? &faceInset_ : nullptr;
   in.helpLines = &ViewController::helpLines();
   in.toggles = controller_.toggles();
@@ -228,13 +154,10 @@ core::Result<void> Presenter::present(const capture::Frame& frame,
   return {};
 }
 
-core::Result<void> Presenter::refresh(int64_t nowUs) {
-  if (!driver_ || lastStepUs_ < 0 || view_.empty() || nowUs <= lastStepUs_) return {};
-  driver_->step((nowUs - lastStepUs_) / 1e6);
-  lastStepUs_ = nowUs;
-  if (!renderer_ || !controller_.toggles().avatar) return {};
+core::Result<void> Presenter::refresh(const avatar::AvatarPose& pose) {
+  if (view_.empty() || !renderer_ || !controller_.toggles().avatar) return {};
   gl_->makeCurrent();
-  renderer_->render(driver_->weights(), driver_->head(), avatarImage_);
+  renderer_->render(pose.weights, pose.head, avatarImage_);
   // Only the avatar's pixels change: the HUD strip, the separator line and the help box that the
   // last compose() drew over the panel stay.
   const cv::Rect panel = composer_.avatarRect();

@@ -12,6 +12,7 @@
 
 #include "app/command.h"
 #include "app/recorded_analysis.h"
+#include "avatar/drive/avatar_spec.h"
 #include "capture/frame.h"
 #include "capture/frame_source.h"
 #include "core/config.h"
@@ -25,12 +26,10 @@ struct RunOptions {
   std::string trace;
   std::string pace;  // "", "realtime", "fast"
   int64_t maxFrames = -1;
-  std::string person, avatar, dynamics;
-  std::string avatarLandmarks;  // sidecar landmark file for --avatar
+  std::string person;
+  avatar::AvatarSpec avatar;  // --avatar, --avatar-landmarks, --dynamics, --seed, --drive
   std::vector<int> viewSize{1280, 720};
-  uint64_t seed = 1;
   std::string tracker;  // "", "aam", "dlib"
-  std::string drive;    // "", "mimic", "retarget"
   int loop = 1;               // replay: play the recording this many times (soak runs)
   double reportEveryS = 0;    // log a latency/frame-time/RSS window this often (0 = never)
   std::string analysis;       // replay of a session: "" or "rerun" (track again), "recorded"

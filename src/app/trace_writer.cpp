@@ -44,7 +44,8 @@ core::Result<TraceWriter> TraceWriter::openAppend(const std::string& path) {
 }
 
 void TraceWriter::write(const analysis::FaceFit& face, const core::StageTimings& timings,
-                        const Manifold* manifold, const Avatar* avatar, const Times* times) {
+                        const Manifold* manifold, const avatar::AvatarPose* avatar,
+                        const Times* times) {
   // Hand-formatted (not a JSON DOM) to stay allocation-free per frame; the fields are numbers
   // and fixed words, so no escaping is needed.
   char buf[160];
@@ -108,16 +109,16 @@ void TraceWriter::write(const analysis::FaceFit& face, const core::StageTimings&
   }
   if (avatar) {
     line_ += ",\"avatar\":{\"drive\":\"";
-    line_ += avatar->drive;
+    line_ += avatar::toString(avatar->drive);
     line_ += "\",\"weights\":{";
-    for (size_t i = 0; i < avatar->weights.size() && i < avatar->names.size(); ++i) {
+    for (size_t i = 0; i < avatar->weights.size() && i < names_.size(); ++i) {
       if (i) line_ += ',';
-      appendJsonString(avatar->names[i], line_);  // morph names come from the glTF file
+      appendJsonString(names_[i], line_);  // morph names come from the glTF file
       std::snprintf(buf, sizeof buf, ":%.4f", avatar->weights[i]);
       line_ += buf;
     }
     std::snprintf(buf, sizeof buf, "},\"head\":{\"yaw\":%.2f,\"pitch\":%.2f,\"roll\":%.2f}}",
-                  avatar->yawDeg, avatar->pitchDeg, avatar->rollDeg);
+                  avatar->head.yawDeg, avatar->head.pitchDeg, avatar->head.rollDeg);
     line_ += buf;
   }
   if (times) {

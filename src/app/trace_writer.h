@@ -11,7 +11,7 @@
 // (disk coordinates; nearest -1 and label "" at the neutral), or "manifold":null when the face
 // was not read (lost).
 //
-// With an avatar (replay/live with the avatar panel), also
+// With an avatar (replay/live with the avatar panel, or a trace-only run), also
 //   "avatar":{"drive":"mimic|retarget|landmarks","weights":{"<morph name>":w,...},
 //             "head":{"yaw":..,"pitch":..,"roll":..}}
 // (every morph channel's weight in [0, 1] after the frame's display step; head in degrees).
@@ -33,8 +33,10 @@
 #include <span>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "analysis/fitting/face_fit.h"
+#include "avatar/avatar_pose.h"
 #include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/stage_timings.h"
@@ -55,17 +57,13 @@ class TraceWriter {
     int nearest = -1;
     std::string_view label;
   };
-  struct Avatar {
-    std::string_view drive;
-    std::span<const float> weights;
-    std::span<const std::string> names;  // one per weight
-    float yawDeg = 0, pitchDeg = 0, rollDeg = 0;
-  };
+  // The avatar's morph channel names, one per AvatarPose weight (before the first pose).
+  void setAvatarChannels(std::vector<std::string> names) { names_ = std::move(names); }
   struct Times {
     int64_t captureUs = 0, arrivalUs = 0, analysedUs = 0, displayedUs = 0, latencyUs = 0;
   };
   void write(const analysis::FaceFit& face, const core::StageTimings& timings,
-             const Manifold* manifold = nullptr, const Avatar* avatar = nullptr,
+             const Manifold* manifold = nullptr, const avatar::AvatarPose* avatar = nullptr,
              const Times* times = nullptr);
 
   // Flushes and renames the trace into place (open()), or syncs and closes it (openAppend());
@@ -79,6 +77,7 @@ class TraceWriter {
   std::optional<core::AppendFile> append_;
   std::optional<core::Error> error_;  // the first failed write
   bool finished_ = false;
+  std::vector<std::string> names_;  // avatar channels
   std::string line_;  // reused per frame
 };
 

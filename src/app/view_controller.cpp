@@ -52,6 +52,11 @@ void ViewController::moveTo(cv::Point2f px) {
   }
 }
 
+void ViewController::takeCommands(std::vector<ViewCommand>& out) {
+  out.insert(out.end(), commands_.begin(), commands_.end());
+  commands_.clear();
+}
+
 void ViewController::handle(const render::InputEvent& e) {
   using Kind = render::InputEvent::Kind;
   switch (e.kind) {
@@ -63,12 +68,20 @@ void ViewController::handle(const render::InputEvent& e) {
         case 'a': toggles_.avatar = !toggles_.avatar; break;
         case 'm': toggles_.manifold = !toggles_.manifold; break;
         case 'u': toggles_.hud = !toggles_.hud; break;
-        case 't': tracker_ = !tracker_; break;
-        case 'i': mode_ = ControlMode::kImitate; dragging_ = false; break;
-        case 'n': noise_ = !noise_; break;
-        case 'd': ++driveSwitches_; break;
+        case 't': tracker_ = !tracker_; emit(ViewCommand::Kind::kTracker, tracker_); break;
+        case 'i':
+          mode_ = ControlMode::kImitate;
+          dragging_ = false;
+          emitFollow();
+          break;
+        case 'n': noise_ = !noise_; emit(ViewCommand::Kind::kNoise, noise_); break;
+        case 'd': ++driveSwitches_; emit(ViewCommand::Kind::kSwitchDrive, true); break;
         case 'r':
-          if (point_ != cv::Point2f(0, 0)) { point_ = {0, 0}; ++revision_; }
+          if (point_ != cv::Point2f(0, 0)) {
+            point_ = {0, 0};
+            ++revision_;
+            if (mode_ == ControlMode::kControl) emitFollow();
+          }
           break;
         default: break;
       }
@@ -82,11 +95,16 @@ void ViewController::handle(const render::InputEvent& e) {
         dragging_ = true;
         mode_ = ControlMode::kControl;
         moveTo(e.pos);
+        emitFollow();
       }
       break;
     }
     case Kind::kMouseMove:
-      if (dragging_) moveTo(e.pos);
+      if (dragging_) {
+        const int before = revision_;
+        moveTo(e.pos);
+        if (revision_ != before) emitFollow();
+      }
       break;
     case Kind::kMouseRelease:
       dragging_ = false;

@@ -4,7 +4,10 @@
 // Mouse: pressing inside the manifold disk grabs the point: while held, the point follows the
 // cursor (clamped to the disk) and the mode switches to kControl, where the avatar and the
 // face inset follow the dragged point instead of the tracked face; `i` goes back to kImitate.
-// A plain state machine: no window, no GL, so it is tested by feeding events.
+// A plain state machine: no window, no GL, so it is tested by feeding events. What changes the
+// avatar or the analysis (switch the drive, follow the dragged point or the face, tracker and
+// noise on/off) is emitted as commands (takeCommands) that the main loop applies to the stages
+// it owns (app/display_stage.h); the view's own toggles stay here.
 // Thread safety: none; the main thread owns it.
 #pragma once
 
@@ -17,6 +20,18 @@
 namespace mimic::app {
 
 enum class ControlMode { kImitate, kControl };
+
+// What the main loop is asked to do.
+struct ViewCommand {
+  enum class Kind {
+    kSwitchDrive,  // mimic <-> retarget
+    kFollow,       // follow `point` (disk coordinates) when `on`, the tracked face otherwise
+    kTracker,      // tracker on / off
+    kNoise,        // motion noise on / off
+  } kind;
+  bool on = false;
+  cv::Point2f point{0, 0};
+};
 
 struct Shortcut {
   char key;
@@ -31,6 +46,9 @@ class ViewController {
       : diskRect_(diskRect), controllable_(controllable) {}
 
   void handle(const render::InputEvent& event);
+  // The commands emitted since the last call, oldest first (appended to `out`, which keeps its
+  // capacity: no allocation per frame once warm).
+  void takeCommands(std::vector<ViewCommand>& out);
 
   const render::ViewToggles& toggles() const { return toggles_; }
   ControlMode mode() const { return mode_; }
@@ -51,6 +69,8 @@ class ViewController {
 
  private:
   void moveTo(cv::Point2f px);
+  void emit(ViewCommand::Kind kind, bool on) { commands_.push_back({kind, on, point_}); }
+  void emitFollow() { emit(ViewCommand::Kind::kFollow, mode_ == ControlMode::kControl); }
   cv::Rect diskRect_;
   bool controllable_;
   render::ViewToggles toggles_;
@@ -59,6 +79,7 @@ class ViewController {
   cv::Point2f point_{0, 0};
   int revision_ = 0;
   int driveSwitches_ = 0;
+  std::vector<ViewCommand> commands_;
 };
 
 }  // namespace mimic::app

@@ -1,20 +1,30 @@
-// What the avatar shows at one display instant: its morph weights and its head rotation.
+// What the avatar shows at one display instant: the avatar stage's output, passed as a value.
 //
-// AvatarPose is the output of a drive (avatar/drive/avatar_driver.h) and the input of the
-// renderer (render/gl/avatar_renderer.h); it is plain data so neither depends on the other.
-// Head rotation: radians, in the renderer's convention, which is also FaceFit::headPose's (the
-// signs are pinned by rendering the avatar at known rotations: avatar_driver_test).
+// AvatarPose is what AvatarDriver::step returns (avatar/drive/avatar_driver.h) and what every
+// consumer of the avatar stage receives: the renderer (render/gl/avatar_renderer.h) draws it, the
+// trace writer records it, output sinks send it on. It is plain data, so none of them depends on
+// the driver and none reaches into another stage for its state.
+// Head rotation: degrees, in the renderer's convention, which is also FaceFit::headPose's (the
+// signs are pinned by rendering the avatar at known rotations: avatar/head_follower_test); the
+// renderer converts to radians where it builds its matrices.
 #pragma once
 
+#include <cstdint>
 #include <vector>
 
 namespace mimic::avatar {
 
+// How the avatar imitates (DESIGN.md "two animation paths, both kept"; drive/*.h).
+enum class DriveMode { kMimic, kRetarget, kLandmarks };
+const char* toString(DriveMode mode);  // "mimic", "retarget", "landmarks"
+
 struct HeadRotation {
-  float yawRad = 0, pitchRad = 0, rollRad = 0;
+  float yawDeg = 0, pitchDeg = 0, rollDeg = 0;
 };
 
 struct AvatarPose {
+  int64_t timestampUs = 0;     // the display instant the pose was stepped to (driver's clock)
+  DriveMode drive = DriveMode::kLandmarks;  // the drive that produced it
   std::vector<float> weights;  // one per morph channel (AvatarModel::channels), in [0, 1]
   HeadRotation head;
 };

@@ -545,40 +545,5 @@ TEST_F(AvatarDrive, EmotionMorphAvatarShowsSadOnTheSadFrames) {
   EXPECT_GT(sad, joyful + 0.1) << "Sad on the sad frames " << sad << ", on the joyful " << joyful;
 }
 
-TEST(EmotionMorphs, ApproachTheTargetAsACriticallyDampedSystem) {
-  avatar::AvatarModel m;
-  m.channels = {{"Angry", ""}, {"Sad", ""}, {"Surprised", ""}};
-  auto e = avatar::EmotionMorphs::create(m, {"joy", "sadness", "surprise"});
-  ASSERT_TRUE(e);
-  EXPECT_EQ(e->channelOfDirection(), (std::vector<int>{-1, 1, 2}));
-  std::vector<float> w(3, 0.f);
-  e->setTarget(1, 0.8f);
-  // x(t) = 0.8 (1 - (1 + t / tau) e^(-t / tau)), tau = 0.12 s, at any step size.
-  double t = 0;
-  for (int i = 0; i < 30; ++i) {
-    const double dt = i % 2 ? 0.01 : 0.03;
-    e->step(dt, w);
-    t += dt;
-    const double expected = 0.8 * (1 - (1 + t / 0.12) * std::exp(-t / 0.12));
-    ASSERT_NEAR(w[1], expected, 1e-5) << "t " << t;
-    EXPECT_EQ(w[0], 0.f);
-    EXPECT_EQ(w[2], 0.f);
-  }
-  e->setTarget(0, 1.f);  // joy has no morph here: back to the neutral
-  for (int i = 0; i < 100; ++i) e->step(0.02, w);
-  EXPECT_LT(w[1], 1e-3f);
-  EXPECT_FALSE(avatar::EmotionMorphs::create(m, {"joy", "unlabelled"}).has_value());
-}
-
-TEST_F(AvatarDrive, WithoutAPersonModelOnlyTheLandmarkDriveExists) {
-  auto d = avatar::AvatarDriver::create(*model_, *dynamics_, 5);
-  ASSERT_TRUE(d);
-  EXPECT_EQ(d->mode(), avatar::DriveMode::kLandmarks);
-  EXPECT_FALSE(d->supports(avatar::DriveMode::kMimic));
-  EXPECT_FALSE(d->supports(avatar::DriveMode::kRetarget));
-  d->setMode(avatar::DriveMode::kRetarget);
-  EXPECT_EQ(d->mode(), avatar::DriveMode::kLandmarks);
-}
-
 }  // namespace
 }  // namespace mimic::app

@@ -96,10 +96,11 @@ TEST_F(AvatarDriverTest, FollowsARenderedExpressionOnTheRightSide) {
 }
 
 TEST_F(AvatarDriverTest, HeadRotationHasTheSignsAndRoughSizeOfTheRenderedOne) {
-  for (const render::HeadRotation truth : {render::HeadRotation{0.3f, 0, 0},
-                                           render::HeadRotation{-0.3f, 0, 0},
-                                           render::HeadRotation{0, 0.2f, 0},
-                                           render::HeadRotation{0, 0, 0.25f}}) {
+  // Degrees (AvatarPose's unit): 0.3, 0.2 and 0.25 rad.
+  for (const render::HeadRotation truth : {render::HeadRotation{17.19f, 0, 0},
+                                           render::HeadRotation{-17.19f, 0, 0},
+                                           render::HeadRotation{0, 11.46f, 0},
+                                           render::HeadRotation{0, 0, 14.32f}}) {
     auto driver = avatar::AvatarDriver::create(*model_, dynamics_, 7);
     ASSERT_TRUE(driver);
     const analysis::FaceFit front = landmarksOf(weightsWith({}), {});
@@ -111,18 +112,18 @@ TEST_F(AvatarDriverTest, HeadRotationHasTheSignsAndRoughSizeOfTheRenderedOne) {
       driver->step(0.04);
     }
     const render::HeadRotation got = driver->head();
-    SCOPED_TRACE(::testing::Message() << "truth " << truth.yawRad << " " << truth.pitchRad << " "
-                                    << truth.rollRad << " got " << got.yawRad << " "
-                                    << got.pitchRad << " " << got.rollRad);
+    SCOPED_TRACE(::testing::Message() << "truth " << truth.yawDeg << " " << truth.pitchDeg << " "
+                                    << truth.rollDeg << " got " << got.yawDeg << " "
+                                    << got.pitchDeg << " " << got.rollDeg);
     // Weak-perspective fit of the avatar's own landmark template to a perspective render:
     // signs exact, sizes within 20 % (the perspective of the render camera is not modelled).
     auto check = [](float t, float g) {
-      if (t == 0) return std::abs(g) < 0.05f;
+      if (t == 0) return std::abs(g) < 2.865f;  // 0.05 rad
       return g * t > 0 && std::abs(g) > 0.8f * std::abs(t) && std::abs(g) < 1.2f * std::abs(t);
     };
-    EXPECT_TRUE(check(truth.yawRad, got.yawRad));
-    EXPECT_TRUE(check(truth.pitchRad, got.pitchRad));
-    EXPECT_TRUE(check(truth.rollRad, got.rollRad));
+    EXPECT_TRUE(check(truth.yawDeg, got.yawDeg));
+    EXPECT_TRUE(check(truth.pitchDeg, got.pitchDeg));
+    EXPECT_TRUE(check(truth.rollDeg, got.rollDeg));
   }
 }
 

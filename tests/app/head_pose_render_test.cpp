@@ -20,7 +20,6 @@
 namespace mimic::app {
 namespace {
 
-constexpr float kDeg = 3.14159265f / 180.f;
 
 class RenderedHeadPoseTest : public render::testing::GlTest {
  protected:
@@ -58,7 +57,7 @@ TEST_F(RenderedHeadPoseTest, NineInTenFittedPosesAreWithinThreeDegrees) {
     const std::vector<float> w = randomWeights(rng);
     // Poses a little beyond the tested ones (yaw 20, pitch 10, roll 8): the AAM is fitted within
     // the range it was calibrated on, as a person calibrates facing the camera.
-    const render::HeadRotation head{24.f * kDeg * u(rng), 14.f * kDeg * u(rng), 10.f * kDeg * u(rng)};
+    const render::HeadRotation head{24.f * u(rng), 14.f * u(rng), 10.f * u(rng)};
     analysis::CalibrationSample s;
     s.seq = i;
     s.image = renderer_->render(w, head);
@@ -84,7 +83,7 @@ TEST_F(RenderedHeadPoseTest, NineInTenFittedPosesAreWithinThreeDegrees) {
     for (float pitch : {-10.f, 0.f, 10.f})
       for (float roll : {-8.f, 5.f}) {
         const std::vector<float> w = randomWeights(rng);
-        const render::HeadRotation head{yaw * kDeg, pitch * kDeg, roll * kDeg};
+        const render::HeadRotation head{yaw, pitch, roll};
         const cv::Mat image = renderer_->render(w, head);
         const analysis::Landmarks truth = mimic::testing::projectedLandmarks(*model_, *renderer_, w);
         // Start: the 3D model fitted to the true points, then moved (4 px, 5 degrees) with half

@@ -1,12 +1,14 @@
 // The presenter and its controller: keyboard toggles, dragging the disk point (thesis 4.3.3),
-// the face synthesised there, and the avatar following it. Events are injected as a window
-// would deliver them; what is checked is the composed image and the avatar's weights.
+// the face synthesised there, and the avatar following it (the controller's commands applied by
+// the main thread's stages, app/main_thread.h). Events are injected as a window would deliver
+// them; what is checked is the composed image and the avatar's weights.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 
+#include "app/main_thread.h"
 #include "app/presenter.h"
 #include "app/view_controller.h"
 #include "avatar/model/default_head.h"
@@ -77,13 +79,16 @@ class PresenterTest : public ::testing::Test {
   static void TearDownTestSuite() { delete reader_; }
 
   void SetUp() override {
-    PresenterOptions options;
-    options.viewSize = {960, 540};
-    options.dynamicsPath = std::string(MIMIC_SOURCE_DIR) + "/config/dynamics_default.json";
-    auto p = Presenter::create(options, reader_);
-    ASSERT_TRUE(p) << p.error().message;
-    presenter_ = std::move(*p);
-    frame_.bgr = cv::Mat(480, 640, CV_8UC3, cv::Scalar(90, 110, 130));
+    MainThreadOptions options;
+    options.view.viewSize = {960, 540};
+    options.draw = true;
+    options.avatar = true;
+    options.spec.dynamicsPath = std::string(MIMIC_SOURCE_DIR) + "/config/dynamics_default.json";
+    main_ = std::make_unique<MainThread>(options, reader_, nullptr, trackerEnabled_);
+    auto opened = main_->open();
+    ASSERT_TRUE(opened) << opened.error().message;
+    presenter_ = main_->presenter();
+    ASSERT_NE(presenter_, nullptr);
     face_.status = analysis::FitStatus::kOk;
     const analysis::Landmarks n = analysis::syntheticFrontalFace();
     for (int i = 0; i < 68; ++i) face_.landmarksPx[i] = cv::Point2f(320, 240) + 4.0f * n[i];
@@ -91,15 +96,26 @@ class PresenterTest : public ::testing::Test {
 
   void present(int frames = 1) {
     for (int i = 0; i < frames; ++i) {
-      frame_.timestampUs += 40000;
-      auto shown = presenter_->present(frame_, face_, analysis::ExpressionReading{}, 25, -1);
+      timestampUs_ += 40000;
+      auto frame = std::make_shared<capture::Frame>();
+      frame->bgr = cv::Mat(480, 640, CV_8UC3, cv::Scalar(90, 110, 130));
+      frame->timestampUs = timestampUs_;
+      AnalysedFrame item;
+      item.frame = std::move(frame);
+      item.face = face_;
+      int64_t displayedUs = 0, latencyUs = 0;
+      auto shown = main_->frame(item, 25, displayedUs, latencyUs);
       ASSERT_TRUE(shown) << shown.error().message;
     }
   }
+  std::vector<float> weights() const {
+    const avatar::AvatarPose* pose = main_->lastPose();
+    return pose ? pose->weights : std::vector<float>{};
+  }
   float weight(const char* name) const {
-    // The presenter drives the generated default head (no --avatar).
+    // The main thread drives the generated default head (no --avatar).
     static const avatar::AvatarModel model = avatar::toAvatarModel(avatar::buildDefaultHead());
-    return presenter_->avatarWeights()[*model.findChannel(name)];
+    return weights().at(static_cast<size_t>(*model.findChannel(name)));
   }
   cv::Point2f diskPixel(cv::Point2f p) const {
     const cv::Rect r = presenter_->composer().manifoldRect();
@@ -107,8 +123,10 @@ class PresenterTest : public ::testing::Test {
   }
 
   static analysis::ExpressionReader* reader_;
-  std::unique_ptr<Presenter> presenter_;
-  capture::Frame frame_;
+  std::atomic<bool> trackerEnabled_{true};
+  std::unique_ptr<MainThread> main_;
+  Presenter* presenter_ = nullptr;
+  int64_t timestampUs_ = 0;
   analysis::FaceFit face_;
 };
 analysis::ExpressionReader* PresenterTest::reader_ = nullptr;
@@ -188,13 +206,13 @@ TEST_F(PresenterTest, RefreshMovesTheAvatarBetweenAnalysisResults) {
   const cv::Rect below(panel.x + 1, panel.y + render::ViewComposer::kHudHeight, panel.width - 1,
                        panel.height - render::ViewComposer::kHudHeight);
   const cv::Mat hud = presenter_->lastView()(cv::Rect(0, 0, panel.x + panel.width, 20)).clone();
-  int64_t now = frame_.timestampUs;
+  int64_t now = timestampUs_;
   std::vector<float> smiles;
   cv::Mat previous = presenter_->lastView()(below).clone();
   int redrawn = 0;
   for (int i = 0; i < 30; ++i) {  // 30 display steps of 1/60 s after one analysed frame
     now += 16667;
-    ASSERT_TRUE(presenter_->refresh(now));
+    ASSERT_TRUE(main_->idle(now));
     smiles.push_back(weight("mouthSmileLeft") + weight("mouthSmileRight"));
     if (i >= 10) redrawn += cv::norm(presenter_->lastView()(below), previous, cv::NORM_INF) > 0;
     previous = presenter_->lastView()(below).clone();
@@ -205,9 +223,9 @@ TEST_F(PresenterTest, RefreshMovesTheAvatarBetweenAnalysisResults) {
   EXPECT_EQ(cv::norm(presenter_->lastView()(cv::Rect(0, 0, panel.x + panel.width, 20)), hud,
                      cv::NORM_INF), 0);
   // A refresh at or before the last step changes nothing.
-  const std::vector<float> w(presenter_->avatarWeights().begin(), presenter_->avatarWeights().end());
-  ASSERT_TRUE(presenter_->refresh(now));
-  EXPECT_EQ(std::vector<float>(presenter_->avatarWeights().begin(), presenter_->avatarWeights().end()), w);
+  const std::vector<float> w = weights();
+  ASSERT_TRUE(main_->idle(now));
+  EXPECT_EQ(weights(), w);
 }
 
 }  // namespace

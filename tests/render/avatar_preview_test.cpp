@@ -31,9 +31,9 @@ TEST_F(AvatarPreview, ContactSheet) {
       {"blink", {{"eyeBlinkLeft", 1}, {"eyeBlinkRight", 1}}, {}},
       {"pucker", {{"mouthPucker", 1}}, {}},
       {"funnel", {{"mouthFunnel", 1}, {"jawOpen", 0.2f}}, {}},
-      {"yaw30", {}, {0.52f, 0, 0}},
-      {"pitch+roll", {{"mouthSmileLeft", 0.6f}}, {-0.25f, 0.25f, 0.2f}},
-      {"profile", {}, {1.5708f, 0, 0}},
+      {"yaw30", {}, {30.f, 0, 0}},
+      {"pitch+roll", {{"mouthSmileLeft", 0.6f}}, {-14.3f, 14.3f, 11.5f}},
+      {"profile", {}, {90.f, 0, 0}},
   };
   std::vector<cv::Mat> tiles;
   for (const auto& s : shots) {

@@ -55,7 +55,7 @@ TEST_F(DefaultHeadRender, SmileTurnedMatchesGolden) {
   cv::Mat img = renderer_->render(
       weightsFor(model_, {{"mouthSmileLeft", 1}, {"mouthSmileRight", 1}, {"cheekSquintLeft", 0.5f},
                           {"cheekSquintRight", 0.5f}, {"eyeBlinkLeft", 1}}),
-      {0.35f, 0, 0});
+      {20.05f, 0, 0});  // degrees: 0.35 rad
   testing::expectMatchesGolden(img, "default_head_smile_wink_yaw20", kGoldenMax, kGoldenMean);
 }
 
@@ -63,7 +63,7 @@ TEST_F(DefaultHeadRender, SurpriseNoddingMatchesGolden) {
   cv::Mat img = renderer_->render(
       weightsFor(model_, {{"jawOpen", 0.7f}, {"browInnerUp", 1}, {"browOuterUpLeft", 0.8f},
                           {"browOuterUpRight", 0.8f}, {"eyeWideLeft", 1}, {"eyeWideRight", 1}}),
-      {-0.2f, 0.25f, 0.15f});
+      {-11.46f, 14.32f, 8.59f});  // degrees: -0.2, 0.25, 0.15 rad
   testing::expectMatchesGolden(img, "default_head_surprise_pose", kGoldenMax, kGoldenMean);
 }
 
@@ -102,7 +102,7 @@ TEST_F(DefaultHeadRender, GpuBlendingMatchesCpuBlendedMesh) {
   const testing::ImageDiff d = testing::diff(viaGpu, viaCpu);
   // Float summation order differs (GPU loop vs. CPU loop): sub-pixel vertex differences only.
   EXPECT_LT(d.meanDiff, 0.05);
-  EXPECT_GT(testing::diff(viaGpu, (*b)->render(weightsFor(model_, {}), {0.02f, 0, 0})).meanDiff, 0.3);
+  EXPECT_GT(testing::diff(viaGpu, (*b)->render(weightsFor(model_, {}), {1.15f, 0, 0})).meanDiff, 0.3);
 }
 
 // Pixel rectangle covering the world-space bounds of the named mesh.

@@ -125,7 +125,7 @@ TEST_F(GlTest, CpuMorphPathMatchesGpuPathOnTheDefaultHead) {
                                  {"browDownRight", 0.5f}, {"eyeBlinkRight", 0.7f},
                                  {"cheekPuff", 0.4f}, {"eyeLookUpLeft", 1}});
   for (int samples : {1, 4}) {
-    const PathImages images = renderBothPaths(*m, w, {0.2f, 0.1f, 0}, {256, 320}, samples);
+    const PathImages images = renderBothPaths(*m, w, {11.46f, 5.73f, 0}, {256, 320}, samples);
     ASSERT_FALSE(images.cpu.empty() || images.gpu.empty());
     const testing::ImageDiff d = testing::diff(images.cpu, images.gpu);
     const double off = fractionAbove(images.cpu, images.gpu, 8);

@@ -294,9 +294,10 @@ void AvatarRenderer::render(std::span<const float> weights, const HeadRotation& 
   m.view = glm::lookAt(eye, m.centre, glm::vec3(0, 1, 0));
   m.proj = glm::perspective(fovY, aspect, std::max(fit * 0.2f, 1e-3f), fit + 4 * m.radius);
   glm::mat4 r(1);
-  r = glm::rotate(r, head.yawRad, glm::vec3(0, 1, 0));
-  r = glm::rotate(r, head.pitchRad, glm::vec3(1, 0, 0));
-  r = glm::rotate(r, head.rollRad, glm::vec3(0, 0, 1));
+  // AvatarPose carries degrees (its units, and the trace's); GLM takes radians.
+  r = glm::rotate(r, glm::radians(head.yawDeg), glm::vec3(0, 1, 0));
+  r = glm::rotate(r, glm::radians(head.pitchDeg), glm::vec3(1, 0, 0));
+  r = glm::rotate(r, glm::radians(head.rollDeg), glm::vec3(0, 0, 1));
   m.headMatrix = glm::translate(glm::mat4(1), m.pivot) * r * glm::translate(glm::mat4(1), -m.pivot);
 
   glBindFramebuffer(GL_FRAMEBUFFER, m.drawFbo);

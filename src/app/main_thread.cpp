@@ -1,0 +1,126 @@
+#include "app/main_thread.h"
+
+#include <cstdio>
+#include <spdlog/spdlog.h>
+
+#include "app/person_dynamics.h"
+#include "core/clock.h"
+#include "render/gl/avatar_correspondence.h"
+
+namespace mimic::app {
+namespace {
+
+// The correspondence policy with the GL finder (render/gl), for avatars without landmarks.
+avatar::RigServices rigServices() {
+  avatar::RigServices services;
+  services.shippedDynamicsPath = shippedDynamicsPath();
+  services.resolveLandmarks = [](avatar::AvatarModel& model, const std::string& sidecar)
+      -> core::Result<avatar::LandmarkResolution> {
+    render::CorrespondenceOptions correspondence;
+    correspondence.sidecarPath = sidecar;
+    auto found = render::resolveLandmarks(model, correspondence);
+    if (!found) return std::unexpected(found.error());
+    return avatar::LandmarkResolution{found->source == render::LandmarkSource::kDetected ||
+                                          found->source == render::LandmarkSource::kCache,
+                                      found->message, found->warnings};
+  };
+  return services;
+}
+
+}  // namespace
+
+core::Result<void> MainThread::open() {
+  if (options_.avatar) {
+    auto rig = avatar::buildAvatarRig(options_.spec, reader_, rigServices());
+    if (!rig) return std::unexpected(rig.error());
+    for (const avatar::RigNote& note : rig->notes) {
+      if (note.level == avatar::RigNote::Level::kWarning) spdlog::warn("{}", note.text);
+      else std::fprintf(stderr, "%s\n", note.text.c_str());
+    }
+    rig_.emplace(std::move(*rig));
+    if (trace_) trace_->setAvatarChannels(rig_->channelNames);
+  }
+  if (options_.draw) {
+    auto created = Presenter::create(options_.view, reader_, rig_ ? &rig_->model : nullptr);
+    if (!created) return std::unexpected(created.error());
+    presenter_ = std::move(*created);
+  }
+  return {};
+}
+
+void MainThread::applyCommands() {
+  if (!presenter_) return;
+  presenter_->pollInput();
+  commands_.clear();
+  presenter_->takeCommands(commands_);
+  for (const ViewCommand& c : commands_) {
+    switch (c.kind) {
+      case ViewCommand::Kind::kTracker:
+        trackerEnabled_.store(c.on, std::memory_order_relaxed);
+        break;
+      case ViewCommand::Kind::kFollow:
+        follow_ = c.on && reader_ ? std::optional<cv::Point2f>(c.point) : std::nullopt;
+        break;
+      case ViewCommand::Kind::kNoise:
+        if (rig_) rig_->driver.setNoise(c.on);
+        break;
+      case ViewCommand::Kind::kSwitchDrive:
+        if (rig_) {
+          avatar::AvatarDriver& d = rig_->driver;
+          d.setMode(d.mode() == avatar::DriveMode::kRetarget ? avatar::DriveMode::kMimic
+                                                              : avatar::DriveMode::kRetarget);
+        }
+        break;
+    }
+  }
+}
+
+core::Result<void> MainThread::frame(AnalysedFrame& item, double fps, int64_t& displayedUs,
+                                     int64_t& latencyUs) {
+  const int64_t t0 = core::monotonicNowUs();
+  applyCommands();
+  const avatar::AvatarPose* pose = nullptr;
+  if (rig_) {
+    avatar::AvatarDriver& driver = rig_->driver;
+    if (follow_) driver.observeDisk(*follow_);
+    else driver.observe(item.face, item.reading);
+    // Headless, the frames' clock (deterministic replays); in a window, the monotonic clock.
+    pose = &driver.stepTo(options_.view.window ? t0 : item.frame->timestampUs);
+    lastPose_ = pose;
+  }
+  if (presenter_) {
+    if (auto shown = presenter_->present(*item.frame, item.face, item.reading, pose, fps,
+                                         lastLatencyMs_);
+        !shown)
+      return shown;
+  }
+  displayedUs = core::monotonicNowUs();
+  item.timings.set("render", displayedUs - t0);
+  // A camera's stamp is on the monotonic clock; a file's media time is not: its frames count
+  // from when the source handed them out.
+  const int64_t glassUs = options_.live ? item.frame->timestampUs : item.frame->arrivalUs;
+  latencyUs = displayedUs - glassUs;
+  lastLatencyMs_ = latencyUs / 1000.0;
+  if (trace_) {
+    const TraceWriter::Times times{item.frame->timestampUs, item.frame->arrivalUs,
+                                   item.analysedUs, displayedUs, latencyUs};
+    if (reader_) {
+      const analysis::ExpressionReading& r = item.reading;
+      TraceWriter::Manifold m{r.valid, r.point.x, r.point.y, r.radius, r.error,
+                              r.nearestDirection, reader_->label(r.nearestDirection)};
+      trace_->write(item.face, item.timings, &m, pose, &times);
+    } else {
+      trace_->write(item.face, item.timings, nullptr, pose, &times);
+    }
+  }
+  return {};
+}
+
+core::Result<void> MainThread::idle(int64_t nowUs) {
+  if (!rig_ || !presenter_ || !presenter_->hasView()) return {};
+  avatar::AvatarDriver& driver = rig_->driver;
+  if (driver.lastStepUs() < 0 || nowUs <= driver.lastStepUs()) return {};
+  return presenter_->refresh(driver.stepTo(nowUs));
+}
+
+}  // namespace mimic::app
