@@ -91,5 +91,26 @@ TEST(AvatarDriver, ALostFaceTurnsTheHeadBackStraightAhead) {
   EXPECT_LT(std::abs(d->head().yawDeg), 0.5f);
 }
 
+TEST(AvatarDriver, AnEmotionMorphAvatarsHeadFollowsTheFace) {
+  // Before issue 21's drives, a tracked face never counted as present for these avatars, so
+  // their heads stayed straight ahead whatever the person did.
+  AvatarModel robot;
+  robot.channels = {{"Happy", ""}, {"Sad", ""}, {"Surprised", ""}, {"Angry", ""}};
+  auto d = AvatarDriver::create(robot, shippedDynamics(), 5, &testing::syntheticReader());
+  ASSERT_TRUE(d) << d.error().message;
+  ASSERT_EQ(d->route(), "emotion morphs") << d->expressionNote();
+  EXPECT_EQ(d->mode(), DriveMode::kMimic);
+  EXPECT_FALSE(d->supports(DriveMode::kLandmarks));
+  analysis::FaceFit face;
+  face.status = analysis::FitStatus::kOk;
+  d->observe(face);  // the rest pose
+  face.headPose.yawDeg = 25;
+  for (int i = 0; i < 25; ++i) {
+    d->observe(face);
+    d->step(0.04);
+  }
+  EXPECT_GT(d->head().yawDeg, 20);
+}
+
 }  // namespace
 }  // namespace mimic::avatar

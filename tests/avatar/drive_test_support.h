@@ -11,6 +11,7 @@
 
 #include "../app/synthetic_person.h"
 #include "analysis/fitting/face_fit.h"
+#include "analysis/manifold/reduced_database.h"
 #include "analysis/person_model/expression_reader.h"
 #include "avatar/drive/expression_solver.h"
 #include "avatar/model/default_head.h"
@@ -32,10 +33,14 @@ inline const DynamicsParams& shippedDynamics() {
   return params;
 }
 
+// The synthetic person model with its reduced database (thesis 4.1.1, as calibration selects
+// it), which the avatar's expression space and the maps A and CMa are built from.
 inline const analysis::ExpressionReader& syntheticReader() {
   static const analysis::ExpressionReader reader = [] {
-    auto r = analysis::ExpressionReader::create(std::make_shared<const analysis::PersonModel>(
-        app::testing::syntheticPersonModel()));
+    analysis::PersonModel m = app::testing::syntheticPersonModel();
+    m.reducedDatabase = analysis::selectReducedDatabase(m.corpus, m.directions.neutralIndex);
+    auto r = analysis::ExpressionReader::create(
+        std::make_shared<const analysis::PersonModel>(std::move(m)));
     EXPECT_TRUE(r) << r.error().message;
     return std::move(*r);
   }();

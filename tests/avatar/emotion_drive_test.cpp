@@ -52,7 +52,7 @@ TEST(EmotionDrive, TheReadingsLabelMovesItsMorphAndALostFaceReturnsToNeutral) {
   joy.nearestDirection = 0;
   joy.radius = 0.9f;
   std::vector<float> w(4, 0.0f);
-  EXPECT_FALSE(drive.observe(analysis::FaceFit{}, joy)) << "presence is left as it was";
+  EXPECT_TRUE(drive.observe(analysis::FaceFit{}, joy)) << "a tracked face is present";
   for (int i = 0; i < 50; ++i) drive.step(0.02, false, w);
   EXPECT_NEAR(w[0], 0.9f, 0.02f);
   EXPECT_EQ(w[1], 0.0f);

@@ -15,11 +15,11 @@ class EmotionDrive final : public ExpressionDrive {
   explicit EmotionDrive(EmotionMorphs morphs) : morphs_(std::move(morphs)) {}
 
   DriveMode mode() const override { return DriveMode::kMimic; }
-  // The reading sets the target; presence is left as it was (as the driver always did for these
-  // avatars: see avatar_driver.h).
+  // The reading sets the target (none: the neutral); a tracked face is present, so the head
+  // follows it.
   bool observe(const analysis::FaceFit&, const analysis::ExpressionReading& reading) override {
     morphs_.setTarget(reading.valid ? reading.nearestDirection : -1, reading.radius);
-    return false;
+    return true;
   }
   bool observeDisk(cv::Point2f) override { return true; }
   void observeLost() override { morphs_.setTarget(-1, 0); }
