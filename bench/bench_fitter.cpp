@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-#include "analysis/face_tracker.h"
+#include "analysis/landmarks/face_tracker.h"
 #include "analysis/fitting/aam_fitter.h"
 #include "analysis/fitting/fit_tracker.h"
 #include "analysis/person_model/calibration.h"

@@ -15,7 +15,7 @@
 #include <string>
 #include <vector>
 
-#include "analysis/face_tracker.h"
+#include "analysis/landmarks/face_tracker.h"
 
 namespace {
 

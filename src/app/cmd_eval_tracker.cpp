@@ -10,7 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "analysis/face_tracker.h"
+#include "analysis/landmarks/face_tracker.h"
 #include "analysis/fitting/fit_tracker.h"
 #include "analysis/fitting/tracker_evaluation.h"
 #include "analysis/person_model/calibration.h"

@@ -8,7 +8,7 @@
 
 #include <string>
 
-#include "analysis/face_observation.h"
+#include "analysis/landmarks/face_observation.h"
 #include "analysis/person_model/person_model.h"
 #include "avatar/motion/dynamics_params.h"
 #include "avatar/motion/landmark_track.h"

@@ -17,7 +17,7 @@
 #include <string>
 #include <vector>
 
-#include "analysis/face_tracker.h"
+#include "analysis/landmarks/face_tracker.h"
 #include "tracker_test_support.h"
 
 namespace mimic::analysis {

@@ -1,7 +1,7 @@
 // FaceTracker behaviour: model errors, losing and finding faces, choosing among several
 // faces, the detector's cadence, and the mapping of boxes through resampled detections.
 // (Agreement with dlib run directly, accuracy and jitter: face_tracker_accuracy_test.cpp.)
-#include "analysis/face_tracker.h"
+#include "analysis/landmarks/face_tracker.h"
 #include "tracker_test_support.h"
 
 #include <gtest/gtest.h>

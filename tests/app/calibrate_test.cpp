@@ -9,7 +9,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <string>
 
-#include "analysis/face_tracker.h"
+#include "analysis/landmarks/face_tracker.h"
 #include "analysis/person_model/person_model.h"
 #include "avatar/motion/dynamics_training.h"
 #include "capture/video_file_source.h"

@@ -8,7 +8,7 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include "analysis/face_tracker.h"
+#include "analysis/landmarks/face_tracker.h"
 #include "analysis/fitting/fit_tracker.h"
 #include "analysis/fitting/tracker_evaluation.h"
 #include "analysis/person_model/calibration.h"

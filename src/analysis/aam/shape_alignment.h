@@ -10,7 +10,7 @@
 #include <opencv2/core/types.hpp>
 #include <vector>
 
-#include "analysis/face_observation.h"
+#include "analysis/landmarks/face_observation.h"
 
 namespace mimic::analysis {
 

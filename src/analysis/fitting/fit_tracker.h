@@ -31,7 +31,7 @@
 #include <optional>
 #include <opencv2/core/mat.hpp>
 
-#include "analysis/face_tracker.h"
+#include "analysis/landmarks/face_tracker.h"
 #include "analysis/fitting/aam_fitter.h"
 #include "analysis/fitting/face_fit.h"
 #include "analysis/fitting/one_euro_filter.h"

@@ -12,7 +12,7 @@
 #include <cstdio>
 #include <opencv2/imgproc.hpp>
 
-#include "analysis/face_tracker.h"
+#include "analysis/landmarks/face_tracker.h"
 #include "analysis/fitting/face_template_3d.h"
 #include "analysis/manifold/expression_labels.h"
 

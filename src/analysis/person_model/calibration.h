@@ -29,7 +29,7 @@
 #include <string>
 #include <vector>
 
-#include "analysis/face_observation.h"
+#include "analysis/landmarks/face_observation.h"
 #include "analysis/fitting/aam_fitter.h"
 #include "analysis/fitting/nonrigid_sfm.h"
 #include "analysis/person_model/person_model.h"

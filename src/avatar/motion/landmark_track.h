@@ -14,7 +14,7 @@
 #include <vector>
 
 #include "analysis/aam/shape_alignment.h"  // analysis::Landmarks
-#include "analysis/face_observation.h"
+#include "analysis/landmarks/face_observation.h"
 #include "core/error.h"
 
 namespace mimic::avatar {

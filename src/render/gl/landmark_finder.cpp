@@ -7,7 +7,7 @@
 #include <filesystem>
 #include <limits>
 
-#include "analysis/face_tracker.h"
+#include "analysis/landmarks/face_tracker.h"
 #include "render/gl/avatar_renderer.h"
 
 namespace mimic::render {

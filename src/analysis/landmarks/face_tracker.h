@@ -38,7 +38,7 @@
 #include <opencv2/core/mat.hpp>
 
 #include "analysis/aam/shape_alignment.h"
-#include "analysis/face_observation.h"
+#include "analysis/landmarks/face_observation.h"
 #include "core/config.h"
 #include "core/error.h"
 

@@ -1,2 +1,2 @@
 // Compiles the header alone: it must be self-contained.
-#include "analysis/face_observation.h"
+#include "analysis/landmarks/face_observation.h"

@@ -1,4 +1,4 @@
-#include "analysis/face_tracker.h"
+#include "analysis/landmarks/face_tracker.h"
 
 #include <dlib/image_processing/frontal_face_detector.h>
 #include <dlib/image_processing/shape_predictor.h>
