@@ -10,6 +10,7 @@
 #include <fstream>
 #include <iterator>
 
+#include "analysis/fitting/face_template_3d.h"
 #include "analysis/person_model/calibration.h"
 #include "capture/video_file_source.h"
 

@@ -1,7 +1,12 @@
 #include "analysis/fitting/face_template_3d.h"
 
+#include <Eigen/Geometry>
+#include <Eigen/QR>
+#include <Eigen/SVD>
+#include <algorithm>
+#include <cmath>
+
 #include "analysis/fitting/nonrigid_sfm.h"
-#include "analysis/fitting/shape_model_3d.h"
 
 namespace mimic::analysis {
 namespace {
@@ -80,6 +85,23 @@ constexpr float kDefaultHeadLandmarks[68][3] = {
     {-0.01070f, -0.06400f, 0.07786f},  // 67
 };
 
+
+// The six-point template of models before issue 10 (mm, x right, y down, z towards the camera;
+// the classic values of the OpenCV head-pose tutorials).
+struct TemplatePoint {
+  int landmark;
+  float x, y, z;
+};
+constexpr TemplatePoint kTemplate[] = {
+    {30, 0.f, 0.f, 0.f},          // nose tip
+    {8, 0.f, 330.f, -65.f},       // chin
+    {36, -225.f, -170.f, -135.f}, // outer corner of the image-left eye
+    {45, 225.f, -170.f, -135.f},  // outer corner of the image-right eye
+    {48, -150.f, 150.f, -125.f},  // mouth corners
+    {54, 150.f, 150.f, -125.f},
+};
+constexpr int kTemplateSize = static_cast<int>(std::size(kTemplate));
+
 }  // namespace
 
 Eigen::VectorXf genericFaceTemplate3d() {
@@ -93,17 +115,40 @@ Eigen::VectorXf genericFaceTemplate3d() {
   return t;
 }
 
-HeadPose estimateHeadPose(const Landmarks& landmarksPx) {
+const ShapeModel3D& genericRigidModel() {
   static const ShapeModel3D kRigid(ShapeModel3DData{normaliseShape3d(genericFaceTemplate3d()),
                                                     Eigen::MatrixXf(3 * kNumLandmarks, 0),
                                                     Eigen::VectorXf(0)});
-  const Eigen::VectorXf points = toShapeVector(landmarksPx);
-  ShapeState state = kRigid.similarityStart(points);
+  return kRigid;
+}
+
+HeadPose estimateHeadPose(const Landmarks& landmarksPx) {
   ShapeFitScratch scratch;
-  ShapeFitOptions options;
-  options.maxIterations = 20;
-  kRigid.fit(points, state, scratch, options);
-  return state.pose();
+  return genericRigidModel().fitLandmarks(toShapeVector(landmarksPx), scratch).pose();
+}
+
+Eigen::Vector2f legacyYawPitch(const Landmarks& lm) {
+  Eigen::Matrix<float, kTemplateSize, 3> X;
+  Eigen::Matrix<float, kTemplateSize, 2> x;
+  for (int i = 0; i < kTemplateSize; ++i) {
+    X.row(i) << kTemplate[i].x, kTemplate[i].y, kTemplate[i].z;
+    x.row(i) << lm[kTemplate[i].landmark].x, lm[kTemplate[i].landmark].y;
+  }
+  const Eigen::RowVector3f Xm = X.colwise().mean();
+  const Eigen::RowVector2f xm = x.colwise().mean();
+  X.rowwise() -= Xm;
+  x.rowwise() -= xm;
+  // x = X M^T with M 2x3 (scaled-orthographic rows, before orthonormalisation).
+  const Eigen::Matrix<float, 3, 2> Mt = X.colPivHouseholderQr().solve(x);
+  Eigen::Matrix<float, 2, 3> M = Mt.transpose();
+  Eigen::JacobiSVD<Eigen::Matrix<float, 2, 3>> svd(M, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  const Eigen::Matrix<float, 2, 3> R =
+      svd.matrixU() * Eigen::Matrix<float, 2, 3>::Identity() * svd.matrixV().transpose();
+  const Eigen::Vector3f r1 = R.row(0).transpose(), r2 = R.row(1).transpose();
+  const Eigen::Vector3f view = r1.cross(r2);  // camera optical axis in template coordinates
+  const float z = std::max(std::abs(view.z()), 1e-6f);
+  constexpr float kDeg = 180.f / 3.14159265f;
+  return {std::atan2(view.x(), z) * kDeg, std::atan2(view.y(), z) * kDeg};
 }
 
 }  // namespace mimic::analysis

@@ -3,8 +3,6 @@
 #include <cmath>
 
 #include "analysis/fitting/face_template_3d.h"
-#include "analysis/fitting/nonrigid_sfm.h"
-#include "analysis/person_model/calibration.h"
 
 namespace mimic::analysis {
 
@@ -45,8 +43,7 @@ FitTracker::FitTracker(std::unique_ptr<FaceTracker> dlib, std::shared_ptr<const 
     fitter_.emplace(person_->aam, *shape_, options_.fitter);
     gate_ = person_->fitGate * options_.gateScale;
   } else {
-    shape_.emplace(ShapeModel3DData{normaliseShape3d(genericFaceTemplate3d()),
-                                    Eigen::MatrixXf(3 * kNumLandmarks, 0), Eigen::VectorXf(0)});
+    shape_.emplace(genericRigidModel());
   }
   if (!options_.useAam) useAam_ = false;
   else useAam_ = fitter_.has_value();
@@ -114,11 +111,7 @@ FaceFit FitTracker::fromDlib(const FaceObservation& obs, const cv::Mat& bgr) {
   if (obs.status != TrackStatus::kOk) return fit;
   fit.status = FitStatus::kOk;
   fit.landmarksPx = obs.landmarksPx;
-  const Eigen::VectorXf points = toShapeVector(obs.landmarksPx);
-  ShapeState state = shape_->similarityStart(points);
-  ShapeFitOptions o;
-  o.maxIterations = 20;
-  shape_->fit(points, state, shapeScratch_, o);
+  const ShapeState state = shape_->fitLandmarks(toShapeVector(obs.landmarksPx), shapeScratch_);
   fit.headPose = state.pose();
   appearanceFromLandmarks(bgr, fit, state);
   return fit;
@@ -169,11 +162,7 @@ FaceFit FitTracker::track(const cv::Mat& bgr, int64_t seq, int64_t timestampUs) 
     finish(fit);
     return fit;
   }
-  const Eigen::VectorXf points = toShapeVector(obs.landmarksPx);
-  ShapeState start = shape_->similarityStart(points);
-  ShapeFitOptions o;
-  o.maxIterations = 20;
-  shape_->fit(points, start, shapeScratch_, o);
+  const ShapeState start = shape_->fitLandmarks(toShapeVector(obs.landmarksPx), shapeScratch_);
   if (fitFrom(bgr, start)) {
     framesSinceValidation_ = 0;
     accept(fit);

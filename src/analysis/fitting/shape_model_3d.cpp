@@ -67,6 +67,15 @@ ShapeState ShapeModel3D::similarityStart(const Eigen::VectorXf& pointsPx) const 
   return state;
 }
 
+ShapeState ShapeModel3D::fitLandmarks(const Eigen::VectorXf& pointsPx,
+                                      ShapeFitScratch& scratch) const {
+  ShapeState state = similarityStart(pointsPx);
+  ShapeFitOptions options;
+  options.maxIterations = kLandmarkFitIterations;
+  fit(pointsPx, state, scratch, options);
+  return state;
+}
+
 float ShapeModel3D::fit(const Eigen::VectorXf& w, ShapeState& state, ShapeFitScratch& sc,
                         const ShapeFitOptions& options) const {
   assert(w.size() == 2 * kNumLandmarks && state.params.size() == numModes());

@@ -87,6 +87,13 @@ class ShapeModel3D {
   float fit(const Eigen::VectorXf& pointsPx, ShapeState& state, ShapeFitScratch& scratch,
             const ShapeFitOptions& options = {}) const;
 
+  // The fit of dlib's 68 points (the one every dlib-placed face goes through: the tracker's
+  // dlib frames and AAM starts, calibration, estimateHeadPose): similarityStart, then fit() with
+  // kLandmarkFitIterations iterations and the other options at their defaults. With no modes
+  // (the generic template) this is a rigid weak-perspective pose fit.
+  static constexpr int kLandmarkFitIterations = 20;
+  ShapeState fitLandmarks(const Eigen::VectorXf& pointsPx, ShapeFitScratch& scratch) const;
+
  private:
   ShapeModel3DData data_;
 };

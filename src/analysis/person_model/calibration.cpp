@@ -2,10 +2,7 @@
 
 #include <unistd.h>
 
-#include <Eigen/Geometry>
 #include <Eigen/LU>
-#include <Eigen/QR>
-#include <Eigen/SVD>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -24,22 +21,6 @@ using Clock = std::chrono::steady_clock;
 double secondsSince(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
-
-// The six-point template of models before issue 10 (mm, x right, y down, z towards the camera;
-// the classic values of the OpenCV head-pose tutorials).
-struct TemplatePoint {
-  int landmark;
-  float x, y, z;
-};
-constexpr TemplatePoint kTemplate[] = {
-    {30, 0.f, 0.f, 0.f},          // nose tip
-    {8, 0.f, 330.f, -65.f},       // chin
-    {36, -225.f, -170.f, -135.f}, // outer corner of the image-left eye
-    {45, 225.f, -170.f, -135.f},  // outer corner of the image-right eye
-    {48, -150.f, 150.f, -125.f},  // mouth corners
-    {54, 150.f, 150.f, -125.f},
-};
-constexpr int kTemplateSize = static_cast<int>(std::size(kTemplate));
 
 float median(std::vector<float> v) {
   std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
@@ -65,30 +46,6 @@ void printProgress(int64_t done, int64_t total, Clock::time_point t0) {
 }
 
 }  // namespace
-
-Eigen::Vector2f legacyYawPitch(const Landmarks& lm) {
-  Eigen::Matrix<float, kTemplateSize, 3> X;
-  Eigen::Matrix<float, kTemplateSize, 2> x;
-  for (int i = 0; i < kTemplateSize; ++i) {
-    X.row(i) << kTemplate[i].x, kTemplate[i].y, kTemplate[i].z;
-    x.row(i) << lm[kTemplate[i].landmark].x, lm[kTemplate[i].landmark].y;
-  }
-  const Eigen::RowVector3f Xm = X.colwise().mean();
-  const Eigen::RowVector2f xm = x.colwise().mean();
-  X.rowwise() -= Xm;
-  x.rowwise() -= xm;
-  // x = X M^T with M 2x3 (scaled-orthographic rows, before orthonormalisation).
-  const Eigen::Matrix<float, 3, 2> Mt = X.colPivHouseholderQr().solve(x);
-  Eigen::Matrix<float, 2, 3> M = Mt.transpose();
-  Eigen::JacobiSVD<Eigen::Matrix<float, 2, 3>> svd(M, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  const Eigen::Matrix<float, 2, 3> R =
-      svd.matrixU() * Eigen::Matrix<float, 2, 3>::Identity() * svd.matrixV().transpose();
-  const Eigen::Vector3f r1 = R.row(0).transpose(), r2 = R.row(1).transpose();
-  const Eigen::Vector3f view = r1.cross(r2);  // camera optical axis in template coordinates
-  const float z = std::max(std::abs(view.z()), 1e-6f);
-  constexpr float kDeg = 180.f / 3.14159265f;
-  return {std::atan2(view.x(), z) * kDeg, std::atan2(view.y(), z) * kDeg};
-}
 
 core::Result<std::vector<CalibrationSample>> collectCalibrationSamples(
     capture::FrameSource& source, const core::TrackerConfig& config,
@@ -183,11 +140,8 @@ core::Result<PersonModel> buildPersonModel(std::vector<CalibrationSample> sample
     stats.shapeModes3d = shape3d->numModes();
     stats.sfmRmsPx = sfm->rmsPx;
     ShapeFitScratch scratch;
-    ShapeFitOptions fitOptions;
-    fitOptions.maxIterations = 20;
     for (size_t i = 0; i < samples.size(); ++i) {
-      states[i] = shape3d->similarityStart(tracks[i]);
-      shape3d->fit(tracks[i], states[i], scratch, fitOptions);
+      states[i] = shape3d->fitLandmarks(tracks[i], scratch);
       const HeadPose p = states[i].pose();
       poses[i] = {p.yawDeg, p.pitchDeg};
     }

@@ -118,9 +118,4 @@ core::Result<PersonModel> calibratePerson(capture::FrameSource& source, const st
                                           const CalibrationOptions& options = {},
                                           CalibrationStats* stats = nullptr);
 
-// Yaw and pitch (degrees) of the six-point template fit that models before issue 10 used for
-// their pose component (PersonModel::poseToAppearance of non-pose-free models): kept so that
-// their readings do not change. New code uses estimateHeadPose (fitting/face_template_3d.h).
-Eigen::Vector2f legacyYawPitch(const Landmarks& landmarksPx);
-
 }  // namespace mimic::analysis
