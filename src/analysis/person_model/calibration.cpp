@@ -111,45 +111,51 @@ core::Result<std::vector<CalibrationSample>> collectCalibrationSamples(
   return samples;
 }
 
-core::Result<PersonModel> buildPersonModel(std::vector<CalibrationSample> samples,
+namespace {
+
+// Step 1's result: the 3D shape model (2.5D) and every sample's fitted state, or no model; and
+// every sample's head pose (yaw, pitch: of the 3D fit, or the legacy six-point pose).
+struct SampleShapes {
+  std::optional<ShapeModel3D> shape3d;
+  std::vector<ShapeState> states;
+  std::vector<Eigen::Vector2f> poses;
+};
+
+// Step 1: the 3D shape model by non-rigid structure from motion, and every sample's pose and 3D
+// shape (2.5D); or, with poseFree = false, only the legacy pose.
+core::Result<SampleShapes> fitSampleShapes(const std::vector<CalibrationSample>& samples,
                                            const std::string& name,
                                            const CalibrationOptions& options,
-                                           CalibrationStats* statsOut) {
-  CalibrationStats local;
-  CalibrationStats& stats = statsOut ? *statsOut : local;
-  const auto t1 = Clock::now();
-  const bool showProgress = options.progress && isatty(STDERR_FILENO);
-  const int minFrames = std::max(options.directions.hullDims + 2, 10);
-  auto tooFew = [&](size_t n) {
-    return core::fail(name + ": only " + std::to_string(n) + " usable frames (need at least " +
-                      std::to_string(minFrames) + ")");
-  };
-  if (static_cast<int>(samples.size()) < minFrames) return tooFew(samples.size());
-
-  // The 3D shape model and every sample's pose and 3D shape (2.5D), or the legacy pose.
-  std::optional<ShapeModel3D> shape3d;
-  std::vector<ShapeState> states(samples.size());
-  std::vector<Eigen::Vector2f> poses(samples.size());
-  if (options.poseFree) {
-    std::vector<Eigen::VectorXf> tracks;
-    tracks.reserve(samples.size());
-    for (const CalibrationSample& s : samples) tracks.push_back(toShapeVector(s.landmarksPx));
-    auto sfm = buildShapeModel3D(tracks, genericFaceTemplate3d(), options.sfm);
-    if (!sfm) return core::fail(name + ": " + sfm.error().message);
-    shape3d.emplace(std::move(sfm->model));
-    stats.shapeModes3d = shape3d->numModes();
-    stats.sfmRmsPx = sfm->rmsPx;
-    ShapeFitScratch scratch;
-    for (size_t i = 0; i < samples.size(); ++i) {
-      states[i] = shape3d->fitLandmarks(tracks[i], scratch);
-      const HeadPose p = states[i].pose();
-      poses[i] = {p.yawDeg, p.pitchDeg};
-    }
-  } else {
-    for (size_t i = 0; i < samples.size(); ++i) poses[i] = legacyYawPitch(samples[i].landmarksPx);
+                                           CalibrationStats& stats) {
+  SampleShapes out;
+  out.states.resize(samples.size());
+  out.poses.resize(samples.size());
+  if (!options.poseFree) {
+    for (size_t i = 0; i < samples.size(); ++i)
+      out.poses[i] = legacyYawPitch(samples[i].landmarksPx);
+    return out;
   }
+  std::vector<Eigen::VectorXf> tracks;
+  tracks.reserve(samples.size());
+  for (const CalibrationSample& s : samples) tracks.push_back(toShapeVector(s.landmarksPx));
+  auto sfm = buildShapeModel3D(tracks, genericFaceTemplate3d(), options.sfm);
+  if (!sfm) return core::fail(name + ": " + sfm.error().message);
+  out.shape3d.emplace(std::move(sfm->model));
+  stats.shapeModes3d = out.shape3d->numModes();
+  stats.sfmRmsPx = sfm->rmsPx;
+  ShapeFitScratch scratch;
+  for (size_t i = 0; i < samples.size(); ++i) {
+    out.states[i] = out.shape3d->fitLandmarks(tracks[i], scratch);
+    const HeadPose p = out.states[i].pose();
+    out.poses[i] = {p.yawDeg, p.pitchDeg};
+  }
+  return out;
+}
 
-  // Head pose is not an expression: drop samples turned away from the usual pose.
+// Step 2: head pose is not an expression: the indices of the samples within the pose thresholds
+// (relative to the median pose unless told otherwise), thinned to at most maxCorpusFrames.
+std::vector<size_t> selectCorpus(const std::vector<Eigen::Vector2f>& poses,
+                                 const CalibrationOptions& options, CalibrationStats& stats) {
   Eigen::Vector2f ref = Eigen::Vector2f::Zero();
   if (options.poseRelativeToMedian) {
     std::vector<float> yaw, pitch;
@@ -160,7 +166,7 @@ core::Result<PersonModel> buildPersonModel(std::vector<CalibrationSample> sample
     ref = {median(yaw), median(pitch)};
   }
   std::vector<size_t> keep;
-  for (size_t i = 0; i < samples.size(); ++i) {
+  for (size_t i = 0; i < poses.size(); ++i) {
     if (std::abs(poses[i].x() - ref.x()) > options.maxYawDeg ||
         std::abs(poses[i].y() - ref.y()) > options.maxPitchDeg) {
       ++stats.framesTurned;
@@ -174,70 +180,88 @@ core::Result<PersonModel> buildPersonModel(std::vector<CalibrationSample> sample
     for (int i = 0; i < options.maxCorpusFrames; ++i) thinned.push_back(keep[static_cast<size_t>(i * step)]);
     keep = std::move(thinned);
   }
-  if (static_cast<int>(keep.size()) < minFrames) return tooFew(keep.size());
+  return keep;
+}
 
-  if (showProgress)
-    std::fprintf(stderr, "calibrate: building the model from %zu frames\n", keep.size());
-  PersonModel model;
-  model.sourceVideo = name;
-  model.framesRead = stats.framesRead;
-  const int n = static_cast<int>(keep.size());
+// Step 3: the AAM (thesis 3.1.1) on the kept samples; model.corpusSeq receives their frames.
+AamModel buildCorpusAam(const std::vector<CalibrationSample>& samples,
+                        const std::vector<size_t>& keep, const SampleShapes& shapes,
+                        const CalibrationOptions& options, PersonModel& model) {
   std::vector<AamSample> aamSamples;
   aamSamples.reserve(keep.size());
   for (size_t i : keep) {
     AamSample a{samples[i].image, samples[i].landmarksPx, {}};
-    if (shape3d) {
+    if (shapes.shape3d) {
       // Texture under the 3D model's projection (where the fitter will sample it); shape: the
       // frontal projection of the fitted 3D shape (no pose).
-      a.landmarksPx = shape3d->projectLandmarks(states[i]);
-      a.shape = shape3d->frontal(states[i].params);
+      a.landmarksPx = shapes.shape3d->projectLandmarks(shapes.states[i]);
+      a.shape = shapes.shape3d->frontal(shapes.states[i].params);
     }
     aamSamples.push_back(std::move(a));
     model.corpusSeq.push_back(samples[i].seq);
   }
-  const AamModel aam = buildAam(aamSamples, options.aam);
+  return buildAam(aamSamples, options.aam);
+}
+
+// Step 4: the corpus of appearance vectors c. 2.5D: the second pass, the AAM fitter on every
+// corpus frame from its landmarks' state (states and poses are updated to the fitter's), which
+// also sets the quality gate; else the AAM projection of the raw landmarks.
+void fillCorpus(const std::vector<CalibrationSample>& samples, const std::vector<size_t>& keep,
+                const AamModel& aam, SampleShapes& shapes, const CalibrationOptions& options,
+                PersonModel& model, CalibrationStats& stats) {
+  const int n = static_cast<int>(keep.size());
   model.corpus.resize(aam.numAppearanceModes(), n);
-  if (shape3d) {
-    // Second pass: the 2.5D AAM fitter on every corpus frame, from its landmarks' state.
-    const auto tf = Clock::now();
-    const AamFitter fitter(aam.data(), *shape3d, options.fitter);
-    AamFitScratch scratch;
-    AamFitResult fit;
-    std::vector<float> residuals(n);
-    for (int c = 0; c < n; ++c) {
-      const size_t i = keep[c];
-      fitter.fit(samples[i].image, states[i], scratch, fit);
-      if (std::isfinite(fit.residual)) states[i] = fit.state;
-      residuals[c] = fit.residual;
-      model.corpus.col(c) = poseFreeAppearance(aam, *shape3d, states[i].params, fit.textureParams);
-      const HeadPose p = states[i].pose();
-      poses[i] = {p.yawDeg, p.pitchDeg};
-    }
-    stats.fitSeconds = secondsSince(tf);
-    stats.fitResidualMedian = model.fitResidualMedian = median(residuals);
-    stats.fitGate = model.fitGate =
-        std::max(options.minGate, options.gateFactor * quantile(residuals, 0.99f));
-    model.shape3d = shape3d->data();
-    model.poseFree = true;
-  } else {
+  if (!shapes.shape3d) {
     for (int c = 0; c < n; ++c)
       model.corpus.col(c) = aam.project(samples[keep[c]].image, samples[keep[c]].landmarksPx);
+    return;
   }
-  if (options.removePoseComponent) {
-    // Least-squares linear map from the head pose (yaw, pitch) to the appearance vector, over
-    // the corpus, then removed: what is left of c does not vary with the pose linearly, so
-    // head turns do not become dominant directions.
-    Eigen::MatrixXf pose(2, n);
-    for (int c = 0; c < n; ++c) pose.col(c) = poses[keep[c]];
-    model.poseMean = pose.rowwise().mean();
-    pose.colwise() -= model.poseMean;
-    const Eigen::MatrixXf centred = model.corpus.colwise() - model.corpus.rowwise().mean();
-    Eigen::Matrix2f gram = pose * pose.transpose();
-    gram.diagonal().array() += 1e-3f * n;  // degenerate when the head never moves
-    model.poseToAppearance = centred * pose.transpose() * gram.inverse();
-    model.corpus -= model.poseToAppearance * pose;
+  const auto tf = Clock::now();
+  const ShapeModel3D& shape3d = *shapes.shape3d;
+  const AamFitter fitter(aam.data(), shape3d, options.fitter);
+  AamFitScratch scratch;
+  AamFitResult fit;
+  std::vector<float> residuals(n);
+  for (int c = 0; c < n; ++c) {
+    const size_t i = keep[c];
+    fitter.fit(samples[i].image, shapes.states[i], scratch, fit);
+    if (std::isfinite(fit.residual)) shapes.states[i] = fit.state;
+    residuals[c] = fit.residual;
+    model.corpus.col(c) = poseFreeAppearance(aam, shape3d, shapes.states[i].params, fit.textureParams);
+    const HeadPose p = shapes.states[i].pose();
+    shapes.poses[i] = {p.yawDeg, p.pitchDeg};
   }
+  stats.fitSeconds = secondsSince(tf);
+  stats.fitResidualMedian = model.fitResidualMedian = median(residuals);
+  stats.fitGate = model.fitGate =
+      std::max(options.minGate, options.gateFactor * quantile(residuals, 0.99f));
+  model.shape3d = shape3d.data();
+  model.poseFree = true;
+}
 
+// Step 5 (removePoseComponent): the least-squares linear map from the head pose (yaw, pitch) to
+// the appearance vector, over the corpus, then removed: what is left of c does not vary with the
+// pose linearly, so head turns do not become dominant directions.
+void removePoseComponent(const std::vector<Eigen::Vector2f>& poses, const std::vector<size_t>& keep,
+                         PersonModel& model) {
+  const int n = static_cast<int>(keep.size());
+  Eigen::MatrixXf pose(2, n);
+  for (int c = 0; c < n; ++c) pose.col(c) = poses[keep[c]];
+  model.poseMean = pose.rowwise().mean();
+  pose.colwise() -= model.poseMean;
+  const Eigen::MatrixXf centred = model.corpus.colwise() - model.corpus.rowwise().mean();
+  Eigen::Matrix2f gram = pose * pose.transpose();
+  gram.diagonal().array() += 1e-3f * n;  // degenerate when the head never moves
+  model.poseToAppearance = centred * pose.transpose() * gram.inverse();
+  model.corpus -= model.poseToAppearance * pose;
+}
+
+// Step 6: from the corpus, the neutral and dominant directions (3.2.2.1), the 2D simplex fan
+// (3.2.2), the projection-error study for dims 1..8 (Figure 3.12), the reduced database (4.1.1),
+// the TPS control map (4.3.2) and suggested labels.
+core::Result<void> buildReading(const AamModel& aam, const std::string& name,
+                                const CalibrationOptions& options, PersonModel& model) {
+  const int n = static_cast<int>(model.corpusSeq.size());
   DominantDirectionOptions directionOptions = options.directions;
   if (options.neutralFrame >= 0) {
     int best = 0;
@@ -265,9 +289,44 @@ core::Result<PersonModel> buildPersonModel(std::vector<CalibrationSample> sample
   model.controlMap = fitControlMap(model.manifold, options.controlMapLambda).data();
   for (const ExpressionLabel& l : labelDirections(aam, model.directions))
     model.labels.push_back(l.label);
+  return {};
+}
+
+}  // namespace
+
+core::Result<PersonModel> buildPersonModel(std::vector<CalibrationSample> samples,
+                                           const std::string& name,
+                                           const CalibrationOptions& options,
+                                           CalibrationStats* statsOut) {
+  CalibrationStats local;
+  CalibrationStats& stats = statsOut ? *statsOut : local;
+  const auto t1 = Clock::now();
+  const bool showProgress = options.progress && isatty(STDERR_FILENO);
+  const int minFrames = std::max(options.directions.hullDims + 2, 10);
+  auto tooFew = [&](size_t n) {
+    return core::fail(name + ": only " + std::to_string(n) + " usable frames (need at least " +
+                      std::to_string(minFrames) + ")");
+  };
+  if (static_cast<int>(samples.size()) < minFrames) return tooFew(samples.size());
+
+  auto shapes = fitSampleShapes(samples, name, options, stats);
+  if (!shapes) return std::unexpected(shapes.error());
+  const std::vector<size_t> keep = selectCorpus(shapes->poses, options, stats);
+  if (static_cast<int>(keep.size()) < minFrames) return tooFew(keep.size());
+
+  if (showProgress)
+    std::fprintf(stderr, "calibrate: building the model from %zu frames\n", keep.size());
+  PersonModel model;
+  model.sourceVideo = name;
+  model.framesRead = stats.framesRead;
+  const AamModel aam = buildCorpusAam(samples, keep, *shapes, options, model);
+  fillCorpus(samples, keep, aam, *shapes, options, model, stats);
+  if (options.removePoseComponent) removePoseComponent(shapes->poses, keep, model);
+  if (auto reading = buildReading(aam, name, options, model); !reading)
+    return std::unexpected(reading.error());
   model.aam = aam.data();
 
-  stats.corpusSize = n;
+  stats.corpusSize = static_cast<int>(keep.size());
   stats.modelSeconds = secondsSince(t1);
   return model;
 }

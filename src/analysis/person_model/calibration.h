@@ -5,7 +5,7 @@
 //     (FaceTracker), keeps frames whose track is ok and whose face box is at least
 //     `minFaceBoxPx`, and of those every `frameStride`-th, as grey crops with their landmarks.
 //     Callers with landmarks of their own (rendered faces, annotated stills) skip this step.
-//  2. buildPersonModel, from the samples:
+//  2. buildPersonModel, from the samples (one function of calibration.cpp per step below):
 //     - the 2.5D shape model (thesis 6.2, poseFree = true, the default): the person's 3D shape
 //       model by non-rigid structure from motion on the samples' landmarks (nonrigid_sfm.h),
 //       every sample's head pose and 3D shape fitted to its landmarks;
