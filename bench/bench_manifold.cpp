@@ -78,7 +78,8 @@ AamModel syntheticAam(std::vector<AamSample>& samples) {
   for (int i = 0; i < 40; ++i) {
     AamSample s;
     s.landmarksPx = syntheticFrontalFace(2.f, {160.f, 170.f});
-    for (cv::Point2f& p : s.landmarksPx) p += cv::Point2f(1.5f * n01(rng), 1.5f * n01(rng));
+    for (Eigen::Vector2d& p : s.landmarksPx)
+      p = toVector2d(toPoint2f(p) + cv::Point2f(1.5f * n01(rng), 1.5f * n01(rng)));
     s.image = cv::Mat(340, 320, CV_8UC3);
     cv::randu(s.image, 0, 255);
     cv::GaussianBlur(s.image, s.image, {0, 0}, 4.0);

@@ -44,8 +44,7 @@ void appendObservation(avatar::LandmarkTrack& track, const analysis::FaceObserva
   const bool ok = obs.status == analysis::TrackStatus::kOk;
   avatar::Shape68 shape;
   for (int i = 0; i < avatar::kMarkers; ++i)
-    shape[i] = ok ? Eigen::Vector2d(obs.landmarksPx[i].x, obs.landmarksPx[i].y)
-                  : Eigen::Vector2d::Zero();
+    shape[i] = ok ? obs.landmarksPx[i] : Eigen::Vector2d::Zero();
   track.timestampsUs.push_back(obs.timestampUs);
   track.ok.push_back(ok ? 1 : 0);
   track.landmarksPx.push_back(shape);

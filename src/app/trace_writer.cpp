@@ -59,8 +59,8 @@ void TraceWriter::write(const analysis::FaceFit& face, const core::StageTimings&
   line_ += "\",\"landmarks\":[";
   if (ok) {
     for (int i = 0; i < analysis::kNumLandmarks; ++i) {
-      std::snprintf(buf, sizeof buf, "%s[%.2f,%.2f]", i ? "," : "", face.landmarksPx[i].x,
-                    face.landmarksPx[i].y);
+      std::snprintf(buf, sizeof buf, "%s[%.2f,%.2f]", i ? "," : "", face.landmarksPx[i].x(),
+                    face.landmarksPx[i].y());
       line_ += buf;
     }
   }

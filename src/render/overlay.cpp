@@ -23,6 +23,9 @@ constexpr Contour kContours[] = {
     {60, 67, true},   // inner lips
 };
 
+// OpenCV draws at the float pixel the analysis measured (rounded to int by cv::Point, as before).
+cv::Point2f px(const Eigen::Vector2d& p) { return analysis::toPoint2f(p); }
+
 }  // namespace
 
 void drawLandmarkOverlay(const cv::Mat& frame, const analysis::FaceFit& face,
@@ -35,15 +38,16 @@ void drawLandmarkOverlay(const cv::Mat& frame, const analysis::FaceFit& face,
     const cv::Scalar line(80, 200, 255), dot(40, 255, 40);
     for (const Contour& c : kContours) {
       for (int i = c.first; i < c.last; ++i)
-        cv::line(canvas, face.landmarksPx[i], face.landmarksPx[i + 1], line, thickness,
+        cv::line(canvas, px(face.landmarksPx[i]), px(face.landmarksPx[i + 1]), line, thickness,
                  cv::LINE_AA);
       if (c.closed)
-        cv::line(canvas, face.landmarksPx[c.last], face.landmarksPx[c.first], line, thickness,
-                 cv::LINE_AA);
+        cv::line(canvas, px(face.landmarksPx[c.last]), px(face.landmarksPx[c.first]), line,
+                 thickness, cv::LINE_AA);
     }
-    cv::line(canvas, face.landmarksPx[35], face.landmarksPx[30], line, thickness, cv::LINE_AA);
-    for (const cv::Point2f& p : face.landmarksPx)
-      cv::circle(canvas, p, thickness + 1, dot, cv::FILLED, cv::LINE_AA);
+    cv::line(canvas, px(face.landmarksPx[35]), px(face.landmarksPx[30]), line, thickness,
+             cv::LINE_AA);
+    for (const Eigen::Vector2d& p : face.landmarksPx)
+      cv::circle(canvas, px(p), thickness + 1, dot, cv::FILLED, cv::LINE_AA);
   }
   if (!drawStatus) return;
   char text[160];

@@ -130,7 +130,7 @@ Rendered render(const Planted& p, std::mt19937& rng) {
   cv::warpAffine(source, around, m, img32.size(), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
   around.copyTo(img32, img32 < 0.f);
   img32.convertTo(r.sample.image, CV_8UC1);
-  r.sample.landmarksPx = toLandmarks(shapePx);
+  r.sample.landmarksPx = toShape68(shapePx);
   return r;
 }
 

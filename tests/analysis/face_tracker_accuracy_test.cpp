@@ -23,7 +23,15 @@
 namespace mimic::analysis {
 namespace {
 
+// Annotations and dlib-direct results, in float as read; the tracker's Shape68 is compared as
+// the float pixels it holds.
 using Points = std::array<cv::Point2f, kNumLandmarks>;
+
+Points toPoints(const Shape68& shape) {
+  Points p;
+  for (int i = 0; i < kNumLandmarks; ++i) p[i] = toPoint2f(shape[i]);
+  return p;
+}
 
 const std::string kShared = MIMIC_SHARED_DIR;
 const std::string kFaces = kShared + "/faces-annotated/";
@@ -171,7 +179,7 @@ TEST_F(FaceTrackerAccuracyTest, HandAnnotatedImages) {
     Points found;
     Points asZeroBased = *truth;  // the annotation if the .pts were 0-based
     for (int i = 0; i < kNumLandmarks; ++i) {
-      found[i] = obs.landmarksPx[i] + cv::Point2f(crop.tl());
+      found[i] = toPoint2f(obs.landmarksPx[i]) + cv::Point2f(crop.tl());
       asZeroBased[i] += cv::Point2f(1, 1);
     }
     const double error = meanDistance(found, *truth) / interOcular(*truth);
@@ -204,7 +212,7 @@ TEST_F(FaceTrackerAccuracyTest, MatchesDlibDirectOnEveryFrame) {
   for (size_t i = 0; i < smileTracked_.size(); ++i) {
     ASSERT_EQ(smileTracked_[i].status, TrackStatus::kOk) << "frame " << i;
     ASSERT_TRUE(smileDirect_[i]) << "dlib finds no face in frame " << i;
-    const double d = meanDistance(smileTracked_[i].landmarksPx, *smileDirect_[i]);
+    const double d = meanDistance(toPoints(smileTracked_[i].landmarksPx), *smileDirect_[i]);
     EXPECT_LT(d, 2.0) << "frame " << i;
     sum += d;
     worst = std::max(worst, d);
@@ -237,7 +245,7 @@ TEST_F(FaceTrackerAccuracyTest, TracksTalkingFaceAndMatchesDlibDirect) {
     if (i % 5 != 0) continue;
     const std::optional<Points> direct = direct_->landmarks(frames[i]);
     ASSERT_TRUE(direct) << "frame " << i;
-    const double d = meanDistance(obs.landmarksPx, *direct);
+    const double d = meanDistance(toPoints(obs.landmarksPx), *direct);
     EXPECT_LT(d, 4.0) << "frame " << i;
     sumInterOcular += interOcular(*direct);
     sum += d;
@@ -277,7 +285,7 @@ TEST_F(FaceTrackerAccuracyTest, NoseBridgeJitterIsSmall) {
   for (size_t i = 0; i < smileTracked_.size(); ++i) {
     ASSERT_EQ(smileTracked_[i].status, TrackStatus::kOk);
     ASSERT_TRUE(smileDirect_[i]);
-    tracked.push_back(smileTracked_[i].landmarksPx);
+    tracked.push_back(toPoints(smileTracked_[i].landmarksPx));
     direct.push_back(*smileDirect_[i]);
     sumInterOcular += interOcular(*smileDirect_[i]);
   }

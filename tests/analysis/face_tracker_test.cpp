@@ -255,7 +255,7 @@ TEST_F(FaceTrackerTest, DownscaledDetectionMatchesNativeDetection) {
   ASSERT_EQ(scaled.status, TrackStatus::kOk);
   double sum = 0;
   for (int i = 0; i < kNumLandmarks; ++i) {
-    sum += distance(scaled.landmarksPx[i], upscaled2(native.landmarksPx[i]));
+    sum += distance(toPoint2f(scaled.landmarksPx[i]), upscaled2(toPoint2f(native.landmarksPx[i])));
   }
   EXPECT_LT(sum / kNumLandmarks, 3.0);
   EXPECT_NEAR(scaled.faceBoxPx.width, 2 * native.faceBoxPx.width,

@@ -53,15 +53,16 @@ TEST(HeadPoseTest, AnglesRoundTrip) {
 TEST(HeadPoseTest, SignConventionIsTheRenderersOnTheImage) {
   const ShapeModel3D m = genericRigid();
   auto lm = [&](float yaw, float pitch, float roll) { return m.projectLandmarks(stateAt(yaw, pitch, roll)); };
-  const Landmarks front = lm(0, 0, 0), yawed = lm(20, 0, 0), pitched = lm(0, 20, 0),
+  const Shape68 front = lm(0, 0, 0), yawed = lm(20, 0, 0), pitched = lm(0, 20, 0),
                   rolled = lm(0, 0, 20);
   // Nose tip (30) is in front of the face: it moves with the turn, more than the ears' contour.
-  EXPECT_GT(yawed[30].x - front[30].x, 5.f);
-  EXPECT_GT(pitched[30].y - front[30].y, 5.f);
+  auto pt = [](const Shape68& s, int i) { return toPoint2f(s[i]); };
+  EXPECT_GT(pt(yawed, 30).x - pt(front, 30).x, 5.f);
+  EXPECT_GT(pt(pitched, 30).y - pt(front, 30).y, 5.f);
   // Counter-clockwise on screen (y down): the image-right eye corner (45) moves up, the left
   // one (36) down.
-  EXPECT_LT(rolled[45].y, front[45].y - 5.f);
-  EXPECT_GT(rolled[36].y, front[36].y + 5.f);
+  EXPECT_LT(pt(rolled, 45).y, pt(front, 45).y - 5.f);
+  EXPECT_GT(pt(rolled, 36).y, pt(front, 36).y + 5.f);
 }
 
 TEST(HeadPoseTest, GenericEstimateRecoversTheTemplatesPoseWithSigns) {
@@ -268,9 +269,10 @@ TEST(AamFitterTest, ResidualSeparatesTheFaceFromNonFaces) {
   cv::cvtColor(empty, empty, cv::COLOR_GRAY2BGR);
   const float none = fitter.residualAt(empty, truth, scratch);
   cv::Mat covered = image.clone();
-  const Landmarks lm = s.face.truth.projectLandmarks(truth);
-  cv::rectangle(covered, cv::Point(cvRound(lm[48].x) - 12, cvRound(lm[33].y)),
-                cv::Point(cvRound(lm[54].x) + 12, cvRound(lm[8].y)), cv::Scalar(230, 230, 230), -1);
+  const Shape68 lm = s.face.truth.projectLandmarks(truth);
+  cv::rectangle(covered, cv::Point(cvRound(toPoint2f(lm[48]).x) - 12, cvRound(toPoint2f(lm[33]).y)),
+                cv::Point(cvRound(toPoint2f(lm[54]).x) + 12, cvRound(toPoint2f(lm[8]).y)),
+                cv::Scalar(230, 230, 230), -1);
   const float hand = fitter.residualAt(covered, truth, scratch);
   EXPECT_LT(good, 0.15f);
   EXPECT_GT(none, 4 * good);

@@ -108,7 +108,7 @@ TEST_F(PersonCalibrationTest, SavedModelRoundTripsToIdenticalProjections) {
   const Eigen::VectorXf c = a.corpus.col(a.directions.representative[0]);
   const cv::Size size(160, 160);
   const cv::Mat face = aamA.renderFace(c, size);
-  const Landmarks shape = aamA.renderedShape(c, size);
+  const Shape68 shape = aamA.renderedShape(c, size);
   EXPECT_EQ(aamA.project(face, shape), aamB.project(face, shape));
   const ExpressionManifold manA(a.manifold), manB(b.manifold);
   for (int i = 0; i < a.corpus.cols(); i += 7) {
@@ -199,17 +199,17 @@ TEST_F(PersonCalibrationTest, MotionDynamicsRoundTripAndVersion2FilesStillLoad) 
 }
 
 // Landmarks of the pose template rotated by yaw (about y) and pitch (about x), orthographic.
-Landmarks templateFace(float yawDeg, float pitchDeg) {
+Shape68 templateFace(float yawDeg, float pitchDeg) {
   struct P { int i; float x, y, z; };
   const P pts[] = {{30, 0, 0, 0},       {8, 0, 330, -65},    {36, -225, -170, -135},
                    {45, 225, -170, -135}, {48, -150, 150, -125}, {54, 150, 150, -125}};
   const float y = yawDeg * 3.14159265f / 180.f, p = pitchDeg * 3.14159265f / 180.f;
-  Landmarks lm{};
+  Shape68 lm = zeroShape68();
   for (const P& q : pts) {
     const float x1 = std::cos(y) * q.x + std::sin(y) * q.z;
     const float z1 = -std::sin(y) * q.x + std::cos(y) * q.z;
     const float y2 = std::cos(p) * q.y - std::sin(p) * z1;
-    lm[q.i] = cv::Point2f(180.f + 0.3f * x1, 140.f + 0.3f * y2);
+    lm[q.i] = toVector2d(cv::Point2f(180.f + 0.3f * x1, 140.f + 0.3f * y2));
   }
   return lm;
 }
@@ -224,8 +224,10 @@ TEST(LegacyHeadPoseTest, RecoversYawAndPitchOfTheTemplateWithItsSigns) {
   EXPECT_NEAR(legacyYawPitch(templateFace(25, 0)).x(), -25.f, 1.f);
   EXPECT_NEAR(legacyYawPitch(templateFace(25, 0)).y(), 0.f, 1.f);
   EXPECT_NEAR(legacyYawPitch(templateFace(0, 18)).y(), 18.f, 1.f);
-  EXPECT_GT(templateFace(25, 0)[30].x - 0.5f * (templateFace(25, 0)[36].x + templateFace(25, 0)[45].x),
-            templateFace(0, 0)[30].x - 0.5f * (templateFace(0, 0)[36].x + templateFace(0, 0)[45].x))
+  auto x = [](const Shape68& s, int i) { return toPoint2f(s[i]).x; };
+  const Shape68 turned = templateFace(25, 0), front = templateFace(0, 0);
+  EXPECT_GT(x(turned, 30) - 0.5f * (x(turned, 36) + x(turned, 45)),
+            x(front, 30) - 0.5f * (x(front, 36) + x(front, 45)))
       << "the nose moves to the image right";
 }
 

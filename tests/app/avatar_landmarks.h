@@ -12,10 +12,10 @@
 
 namespace mimic::testing {
 
-inline analysis::Landmarks projectedLandmarks(const avatar::AvatarModel& model,
+inline analysis::Shape68 projectedLandmarks(const avatar::AvatarModel& model,
                                               const render::AvatarRenderer& renderer,
                                               std::span<const float> weights) {
-  analysis::Landmarks out;
+  analysis::Shape68 out = analysis::zeroShape68();
   for (int i = 0; i < analysis::kNumLandmarks; ++i) {
     const avatar::VertexRef& v = model.landmarks[i];
     const avatar::Primitive& p = model.meshes[v.mesh].primitives[v.primitive];

@@ -124,7 +124,7 @@ TEST(CalibrateCommandTest, CalibratesAndInspectsARecording) {
     avatar::Shape68 s;
     for (int i = 0; i < avatar::kMarkers; ++i)
       s[i] = obs.status == analysis::TrackStatus::kOk
-                 ? Eigen::Vector2d(obs.landmarksPx[i].x, obs.landmarksPx[i].y)
+                 ? obs.landmarksPx[i]
                  : Eigen::Vector2d::Zero();
     track.timestampsUs.push_back(f.timestampUs);
     track.ok.push_back(obs.status == analysis::TrackStatus::kOk);

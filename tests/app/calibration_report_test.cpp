@@ -29,7 +29,7 @@
 namespace mimic::app {
 namespace {
 
-using analysis::Landmarks;
+using analysis::Shape68;
 using testing::syntheticPersonModel;
 
 cv::Mat renderBgr(const analysis::AamModel& aam, const Eigen::VectorXf& c, cv::Size size) {

@@ -86,7 +86,7 @@ TEST_F(RenderedHeadPoseTest, NineInTenFittedPosesAreWithinThreeDegrees) {
         const std::vector<float> w = randomWeights(rng);
         const render::HeadRotation head{yaw * kDeg, pitch * kDeg, roll * kDeg};
         const cv::Mat image = renderer_->render(w, head);
-        const analysis::Landmarks truth = mimic::testing::projectedLandmarks(*model_, *renderer_, w);
+        const analysis::Shape68 truth = mimic::testing::projectedLandmarks(*model_, *renderer_, w);
         // Start: the 3D model fitted to the true points, then moved (4 px, 5 degrees) with half
         // its deformation (a large change of expression from one frame to the next).
         const Eigen::VectorXf points = analysis::toShapeVector(truth);

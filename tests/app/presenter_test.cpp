@@ -85,8 +85,9 @@ class PresenterTest : public ::testing::Test {
     presenter_ = std::move(*p);
     frame_.bgr = cv::Mat(480, 640, CV_8UC3, cv::Scalar(90, 110, 130));
     face_.status = analysis::FitStatus::kOk;
-    const analysis::Landmarks n = analysis::syntheticFrontalFace();
-    for (int i = 0; i < 68; ++i) face_.landmarksPx[i] = cv::Point2f(320, 240) + 4.0f * n[i];
+    const analysis::Shape68 n = analysis::syntheticFrontalFace();
+    for (int i = 0; i < 68; ++i)
+      face_.landmarksPx[i] = analysis::toVector2d(cv::Point2f(320, 240) + 4.0f * analysis::toPoint2f(n[i]));
   }
 
   void present(int frames = 1) {

@@ -89,7 +89,7 @@ TEST_F(ReadLaugh, TracePointsMatchTheReaderRunOnTheTracedLandmarks) {
   for (size_t i = 0; i < trace_.size() && cap.read(frame); ++i) {
     if (i % 10 != 0 || trace_[i]["status"] != "ok") continue;
     ASSERT_EQ(trace_[i]["fit"]["source"], "aam");
-    analysis::Landmarks lm;
+    analysis::Shape68 lm = analysis::zeroShape68();
     for (int k = 0; k < 68; ++k)
       lm[k] = {trace_[i]["landmarks"][k][0].get<float>(), trace_[i]["landmarks"][k][1].get<float>()};
     const Eigen::VectorXf points = analysis::toShapeVector(lm);

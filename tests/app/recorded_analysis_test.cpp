@@ -89,8 +89,8 @@ TEST(RecordedAnalysis, ReadsBackWhatTheTraceWriterWrote) {
     EXPECT_EQ(got->timestampUs, want.timestampUs);
     EXPECT_EQ(got->source, analysis::FitSource::kAam);
     for (int i = 0; i < analysis::kNumLandmarks; ++i) {
-      EXPECT_EQ(got->landmarksPx[i].x, want.landmarksPx[i].x) << seq << " point " << i;
-      EXPECT_EQ(got->landmarksPx[i].y, want.landmarksPx[i].y) << seq << " point " << i;
+      EXPECT_EQ(got->landmarksPx[i].x(), want.landmarksPx[i].x()) << seq << " point " << i;
+      EXPECT_EQ(got->landmarksPx[i].y(), want.landmarksPx[i].y()) << seq << " point " << i;
     }
     EXPECT_FLOAT_EQ(got->headPose.yawDeg, want.headPose.yawDeg);
     EXPECT_FLOAT_EQ(got->headPose.pitchDeg, -2.25f);
@@ -225,8 +225,8 @@ TEST(RecordedAnalysisReplay, ShowsThePlantedAnalysisAndSkipsFramesWithoutOne) {
     }
     ASSERT_EQ(got["landmarks"].size(), 68u);
     for (int i = 0; i < analysis::kNumLandmarks; ++i) {
-      EXPECT_EQ(got["landmarks"][i][0].get<float>(), want.landmarksPx[i].x) << k << " " << i;
-      EXPECT_EQ(got["landmarks"][i][1].get<float>(), want.landmarksPx[i].y) << k << " " << i;
+      EXPECT_EQ(got["landmarks"][i][0].get<float>(), static_cast<float>(want.landmarksPx[i].x())) << k << " " << i;
+      EXPECT_EQ(got["landmarks"][i][1].get<float>(), static_cast<float>(want.landmarksPx[i].y())) << k << " " << i;
     }
     EXPECT_FLOAT_EQ(got["pose"]["yaw"].get<float>(), want.headPose.yawDeg);
     EXPECT_EQ(got["fit"]["source"], "aam");

@@ -18,31 +18,31 @@
 
 namespace mimic::app::testing {
 
-using analysis::Landmarks;
+using analysis::Shape68;
 
 // Planted expressions (the deformations of tests/analysis/manifold_labels_test.cpp, for a face
 // of ~40 units between the eye centres), scaled by `s`.
-inline Landmarks moved(Landmarks p, std::initializer_list<int> idx, float dx, float dy) {
-  for (int i : idx) p[i] += cv::Point2f(dx, dy);
+inline Shape68 moved(Shape68 p, std::initializer_list<int> idx, float dx, float dy) {
+  for (int i : idx) p[i] = analysis::toVector2d(analysis::toPoint2f(p[i]) + cv::Point2f(dx, dy));
   return p;
 }
-inline Landmarks expression(const Landmarks& n, int which, float s) {
+inline Shape68 expression(const Shape68& n, int which, float s) {
   switch (which) {
     case 0: {  // joy
-      Landmarks p = moved(n, {48}, -3.f * s, -3.f * s);
+      Shape68 p = moved(n, {48}, -3.f * s, -3.f * s);
       p = moved(p, {54}, 3.f * s, -3.f * s);
       return moved(p, {41, 40, 47, 46}, 0.f, -1.f * s);
     }
     case 1: {  // surprise
-      Landmarks p = moved(n, {17, 18, 19, 20, 21, 22, 23, 24, 25, 26}, 0.f, -5.f * s);
+      Shape68 p = moved(n, {17, 18, 19, 20, 21, 22, 23, 24, 25, 26}, 0.f, -5.f * s);
       return moved(p, {56, 57, 58, 65, 66, 67, 5, 6, 7, 8, 9, 10, 11}, 0.f, 8.f * s);
     }
     case 2: {  // anger
-      Landmarks p = moved(n, {17, 18, 19, 20, 21}, 1.5f * s, 3.f * s);
+      Shape68 p = moved(n, {17, 18, 19, 20, 21}, 1.5f * s, 3.f * s);
       return moved(p, {22, 23, 24, 25, 26}, -1.5f * s, 3.f * s);
     }
     default: {  // sadness
-      Landmarks p = moved(n, {48, 54}, 0.f, 3.f * s);
+      Shape68 p = moved(n, {48, 54}, 0.f, 3.f * s);
       return moved(p, {21, 22}, 0.f, -3.f * s);
     }
   }
@@ -57,14 +57,17 @@ inline analysis::PersonModel syntheticPersonModel() {
     for (int x = 0; x < image.cols; ++x)
       image.at<uchar>(y, x) = cv::saturate_cast<uchar>(
           128 + 60 * std::sin(x / 9.0) * std::cos(y / 13.0) + 0.2 * (y - 120));
-  const Landmarks neutral = analysis::syntheticFrontalFace();
+  const Shape68 neutral = analysis::syntheticFrontalFace();
   std::mt19937 rng(3);
   std::uniform_real_distribution<float> intensity(0.25f, 1.f);
   std::normal_distribution<float> jitter(0.f, 0.05f);
   std::vector<analysis::AamSample> samples;
   analysis::PersonModel m;
-  auto add = [&](Landmarks face) {
-    for (cv::Point2f& p : face) p = centre + kScale * (p + cv::Point2f(jitter(rng), jitter(rng)));
+  auto add = [&](Shape68 face) {
+    for (Eigen::Vector2d& q : face) {
+      const cv::Point2f p = analysis::toPoint2f(q);
+      q = analysis::toVector2d(centre + kScale * (p + cv::Point2f(jitter(rng), jitter(rng))));
+    }
     samples.push_back({image, face, {}});
     m.corpusSeq.push_back(static_cast<int64_t>(m.corpusSeq.size()) * 2);
   };

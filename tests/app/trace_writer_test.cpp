@@ -17,7 +17,7 @@ analysis::FaceFit sampleFace(int64_t seq, bool ok) {
   face.timestampUs = 1000 * seq + 7;
   face.status = ok ? analysis::FitStatus::kOk : analysis::FitStatus::kLost;
   for (int i = 0; i < analysis::kNumLandmarks; ++i)
-    face.landmarksPx[i] = cv::Point2f(i * 1.25f, 100.5f - i);
+    face.landmarksPx[i] = analysis::toVector2d(cv::Point2f(i * 1.25f, 100.5f - i));
   face.source = analysis::FitSource::kAam;
   face.headPose.yawDeg = 12.5f;
   face.headPose.pitchDeg = -3.25f;

@@ -19,9 +19,9 @@ namespace {
 
 const std::string kVideo = std::string(MIMIC_SHARED_DIR) + "/recordings/single_face_smile.mp4";
 
-float nme(const Landmarks& a, const Landmarks& b) {
+float nme(const Shape68& a, const Shape68& b) {
   float sum = 0;
-  for (int j = 0; j < kNumLandmarks; ++j) sum += static_cast<float>(cv::norm(a[j] - b[j]));
+  for (int j = 0; j < kNumLandmarks; ++j) sum += static_cast<float>(cv::norm(toPoint2f(a[j]) - toPoint2f(b[j])));
   return sum / kNumLandmarks / interOcular(b);
 }
 
@@ -57,7 +57,7 @@ TEST(TrackerFaults, NoFaceIsLostCoveredMouthNeverDriftsAndTheFaceIsReacquired) {
       // A hand-sized block over the mouth and chin: landmarks 48-67 and 5-11, with a margin.
       std::vector<cv::Point> pts;
       for (int j : {5, 6, 7, 8, 9, 10, 11, 48, 54, 57})
-        pts.push_back(reference.landmarksPx[j]);
+        pts.push_back(toPoint2f(reference.landmarksPx[j]));
       cv::Rect box = cv::boundingRect(pts);
       box -= cv::Point(box.width / 4, box.height / 4);
       box += cv::Size(box.width / 2, box.height / 2);

@@ -47,7 +47,7 @@ Eigen::VectorXf AamModel::toFramePixels(const Eigen::VectorXf& s) const {
   return framePixels(data_, s);
 }
 
-AamProjection AamModel::projectParts(const cv::Mat& image, const Landmarks& landmarksPx) const {
+AamProjection AamModel::projectParts(const cv::Mat& image, const Shape68& landmarksPx) const {
   AamProjection out;
   const Eigen::VectorXf shapePx = toShapeVector(landmarksPx);
   const Similarity2D toModel = alignSimilarity(shapePx, data_.shape.mean);
@@ -62,7 +62,7 @@ AamProjection AamModel::projectParts(const cv::Mat& image, const Landmarks& land
   return out;
 }
 
-Eigen::VectorXf AamModel::project(const cv::Mat& image, const Landmarks& landmarksPx) const {
+Eigen::VectorXf AamModel::project(const cv::Mat& image, const Shape68& landmarksPx) const {
   return projectParts(image, landmarksPx).appearance;
 }
 
@@ -88,8 +88,8 @@ Eigen::VectorXf AamModel::synthesizeShapeVector(const Eigen::VectorXf& c) const 
   return data_.shape.reconstruct(bs);
 }
 
-Landmarks AamModel::synthesizeShape(const Eigen::VectorXf& c) const {
-  return toLandmarks(toFramePixels(synthesizeShapeVector(c)));
+Shape68 AamModel::synthesizeShape(const Eigen::VectorXf& c) const {
+  return toShape68(toFramePixels(synthesizeShapeVector(c)));
 }
 
 Eigen::VectorXf AamModel::synthesizeTexture(const Eigen::VectorXf& c) const {
@@ -98,14 +98,17 @@ Eigen::VectorXf AamModel::synthesizeTexture(const Eigen::VectorXf& c) const {
   return data_.texture.reconstruct(bt);
 }
 
-Landmarks AamModel::renderedShape(const Eigen::VectorXf& c, cv::Size size) const {
+Shape68 AamModel::renderedShape(const Eigen::VectorXf& c, cv::Size size) const {
   assert(size.width > 0 && size.height > 0);
   const float s = std::min(static_cast<float>(size.width) / data_.frameSize.width,
                            static_cast<float>(size.height) / data_.frameSize.height);
   const float ox = 0.5f * (size.width - s * data_.frameSize.width);
   const float oy = 0.5f * (size.height - s * data_.frameSize.height);
-  Landmarks out = toLandmarks(toFramePixels(synthesizeShapeVector(c)));
-  for (cv::Point2f& p : out) p = {p.x * s + ox, p.y * s + oy};
+  Shape68 out = toShape68(toFramePixels(synthesizeShapeVector(c)));
+  for (Eigen::Vector2d& p : out) {
+    const cv::Point2f q = toPoint2f(p);
+    p = toVector2d({q.x * s + ox, q.y * s + oy});
+  }
   return out;
 }
 

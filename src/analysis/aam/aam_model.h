@@ -29,7 +29,7 @@ namespace mimic::analysis {
 // projection of the fitted 3D shape, so the shape modes carry no head pose (issue 10).
 struct AamSample {
   cv::Mat image;
-  Landmarks landmarksPx{};
+  Shape68 landmarksPx = zeroShape68();
   Eigen::VectorXf shape;
 };
 
@@ -84,8 +84,8 @@ class AamModel {
 
   // Appearance vector c of a face in `image` (8U/32F, grey or BGR) annotated by `landmarksPx`
   // (eq. 3.4-3.6). Landmarks may lie partly outside the image (samples are clamped).
-  Eigen::VectorXf project(const cv::Mat& image, const Landmarks& landmarksPx) const;
-  AamProjection projectParts(const cv::Mat& image, const Landmarks& landmarksPx) const;
+  Eigen::VectorXf project(const cv::Mat& image, const Shape68& landmarksPx) const;
+  AamProjection projectParts(const cv::Mat& image, const Shape68& landmarksPx) const;
 
   // c <-> (b_s, b_t) through the combined PCA.
   Eigen::VectorXf appearanceFromParams(const Eigen::VectorXf& shapeParams,
@@ -96,7 +96,7 @@ class AamModel {
   // Shape of appearance c in the normalised frame (interleaved, 136 values).
   Eigen::VectorXf synthesizeShapeVector(const Eigen::VectorXf& c) const;
   // Shape of appearance c in texture reference-frame pixels (the frame renderFace starts from).
-  Landmarks synthesizeShape(const Eigen::VectorXf& c) const;
+  Shape68 synthesizeShape(const Eigen::VectorXf& c) const;
   // Normalised texture (zero mean, unit variance) of appearance c, one value per frame pixel.
   Eigen::VectorXf synthesizeTexture(const Eigen::VectorXf& c) const;
   // The face of appearance c as a CV_8UC1 image of `size`: the texture (denormalised with the
@@ -104,7 +104,7 @@ class AamModel {
   // outside the face.
   cv::Mat renderFace(const Eigen::VectorXf& c, cv::Size size) const;
   // Where renderFace(c, size) puts the 68 landmarks, in pixels of that image.
-  Landmarks renderedShape(const Eigen::VectorXf& c, cv::Size size) const;
+  Shape68 renderedShape(const Eigen::VectorXf& c, cv::Size size) const;
 
   // Interleaved normalised shape -> reference-frame pixels.
   Eigen::VectorXf toFramePixels(const Eigen::VectorXf& normalisedShape) const;

@@ -5,22 +5,6 @@
 
 namespace mimic::analysis {
 
-Eigen::VectorXf toShapeVector(const Landmarks& points) {
-  Eigen::VectorXf v(2 * kNumLandmarks);
-  for (int i = 0; i < kNumLandmarks; ++i) {
-    v(2 * i) = points[i].x;
-    v(2 * i + 1) = points[i].y;
-  }
-  return v;
-}
-
-Landmarks toLandmarks(const Eigen::VectorXf& shape) {
-  assert(shape.size() == 2 * kNumLandmarks && "toLandmarks: need 136 values");
-  Landmarks out;
-  for (int i = 0; i < kNumLandmarks; ++i) out[i] = {shape(2 * i), shape(2 * i + 1)};
-  return out;
-}
-
 Eigen::VectorXf Similarity2D::apply(const Eigen::VectorXf& shape) const {
   Eigen::VectorXf out(shape.size());
   for (Eigen::Index i = 0; i + 1 < shape.size(); i += 2) {

@@ -10,15 +10,9 @@
 #include <opencv2/core/types.hpp>
 #include <vector>
 
-#include "analysis/landmarks/face_observation.h"
+#include "analysis/landmarks/shape68.h"  // Shape68 and its vectors (toShapeVector, toShape68)
 
 namespace mimic::analysis {
-
-// 68 iBUG landmarks in some 2D frame (image pixels unless stated otherwise).
-using Landmarks = std::array<cv::Point2f, kNumLandmarks>;
-
-Eigen::VectorXf toShapeVector(const Landmarks& points);
-Landmarks toLandmarks(const Eigen::VectorXf& shape);  // shape.size() == 2 * kNumLandmarks
 
 // x' = scale * R(angle) * x + t, as the 2x2 block a = s cos, b = s sin plus translation.
 struct Similarity2D {

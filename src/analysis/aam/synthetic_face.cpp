@@ -1,12 +1,13 @@
 #include "analysis/aam/synthetic_face.h"
 
+#include <array>
 #include <cmath>
 #include <numbers>
 
 namespace mimic::analysis {
 
-Landmarks syntheticFrontalFace(float scale, cv::Point2f centre) {
-  Landmarks p;
+Shape68 syntheticFrontalFace(float scale, cv::Point2f centre) {
+  std::array<cv::Point2f, kNumLandmarks> p;  // float, as the face has always been drawn
   // Jaw 0-16: lower half of an ellipse from the image-left temple to the image-right one.
   for (int i = 0; i <= 16; ++i) {
     const float t = std::numbers::pi_v<float> * (1.f + i / 16.f);
@@ -34,8 +35,10 @@ Landmarks syntheticFrontalFace(float scale, cv::Point2f centre) {
   const cv::Point2f inner[8] = {{-16, 32}, {-6, 31}, {0, 31}, {6, 31},
                                 {16, 32},  {6, 33},  {0, 33}, {-6, 33}};
   for (int i = 0; i < 8; ++i) p[60 + i] = inner[i];
-  for (cv::Point2f& q : p) q = {centre.x + scale * q.x, centre.y + scale * q.y};
-  return p;
+  Shape68 out;
+  for (int i = 0; i < kNumLandmarks; ++i)
+    out[i] = toVector2d({centre.x + scale * p[i].x, centre.y + scale * p[i].y});
+  return out;
 }
 
 }  // namespace mimic::analysis

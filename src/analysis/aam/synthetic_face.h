@@ -8,6 +8,6 @@ namespace mimic::analysis {
 
 // Face about 90 units wide and 110 high (jaw to brows), centred on `centre` (image y down),
 // multiplied by `scale`. Point 0 is on the image left (the subject's right), as in iBUG.
-Landmarks syntheticFrontalFace(float scale = 1.f, cv::Point2f centre = {0.f, 0.f});
+Shape68 syntheticFrontalFace(float scale = 1.f, cv::Point2f centre = {0.f, 0.f});
 
 }  // namespace mimic::analysis

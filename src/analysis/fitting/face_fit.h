@@ -32,7 +32,7 @@ struct FaceFit {
   int64_t timestampUs = 0;
   FitStatus status = FitStatus::kLost;
   FitSource source = FitSource::kDlib;
-  Landmarks landmarksPx{};  // image pixels; valid unless lost
+  Shape68 landmarksPx = zeroShape68();  // image pixels; valid unless lost
   HeadPose headPose;        // renderer convention (head_pose.h); valid when ok
   // Pose-free appearance vector c of the person model (N_a values), when a person model is
   // loaded and status is ok; empty otherwise.

@@ -122,17 +122,18 @@ const ShapeModel3D& genericRigidModel() {
   return kRigid;
 }
 
-HeadPose estimateHeadPose(const Landmarks& landmarksPx) {
+HeadPose estimateHeadPose(const Shape68& landmarksPx) {
   ShapeFitScratch scratch;
   return genericRigidModel().fitLandmarks(toShapeVector(landmarksPx), scratch).pose();
 }
 
-Eigen::Vector2f legacyYawPitch(const Landmarks& lm) {
+Eigen::Vector2f legacyYawPitch(const Shape68& lm) {
   Eigen::Matrix<float, kTemplateSize, 3> X;
   Eigen::Matrix<float, kTemplateSize, 2> x;
   for (int i = 0; i < kTemplateSize; ++i) {
     X.row(i) << kTemplate[i].x, kTemplate[i].y, kTemplate[i].z;
-    x.row(i) << lm[kTemplate[i].landmark].x, lm[kTemplate[i].landmark].y;
+    const cv::Point2f p = toPoint2f(lm[kTemplate[i].landmark]);
+    x.row(i) << p.x, p.y;
   }
   const Eigen::RowVector3f Xm = X.colwise().mean();
   const Eigen::RowVector2f xm = x.colwise().mean();

@@ -34,7 +34,7 @@ Eigen::VectorXf genericFaceTemplate3d();
 // renderer convention of head_pose.h; absolute angles carry the template's bias (a person's
 // face is not the template), so thresholds should be relative to the person's usual pose.
 // Thread-safe.
-HeadPose estimateHeadPose(const Landmarks& landmarksPx);
+HeadPose estimateHeadPose(const Shape68& landmarksPx);
 
 // The generic template as a rigid 3D shape model (normalised by normaliseShape3d, no modes): the
 // model of estimateHeadPose, and the tracker's when no person model has a 3D shape. Built once;
@@ -44,6 +44,6 @@ const ShapeModel3D& genericRigidModel();
 // Yaw and pitch (degrees) of the six-point template fit that models before issue 10 used for
 // their pose component (PersonModel::poseToAppearance of non-pose-free models): kept so that
 // their readings do not change. New code uses estimateHeadPose or a ShapeState's pose.
-Eigen::Vector2f legacyYawPitch(const Landmarks& landmarksPx);
+Eigen::Vector2f legacyYawPitch(const Shape68& landmarksPx);
 
 }  // namespace mimic::analysis

@@ -1,5 +1,6 @@
 #include "analysis/fitting/fit_tracker.h"
 
+#include <array>
 #include <cmath>
 
 #include "analysis/fitting/face_template_3d.h"
@@ -66,7 +67,7 @@ void FitTracker::accept(FaceFit& fit) {
   state_ = result_.state;
   haveState_ = true;
   fit.status = FitStatus::kOk;
-  fit.landmarksPx = toLandmarks(result_.landmarksPx);
+  fit.landmarksPx = toShape68(result_.landmarksPx);
   lastGood_ = fit.landmarksPx;
   fit.headPose = state_.pose();
   fit.residual = result_.residual;
@@ -131,7 +132,7 @@ FaceFit FitTracker::track(const cv::Mat& bgr, int64_t seq, int64_t timestampUs) 
     bool ok = fitFrom(bgr, state_);
     if (ok && options_.validateInterval > 0 && ++framesSinceValidation_ >= options_.validateInterval) {
       framesSinceValidation_ = 0;
-      const FaceTracker::Nearby near = dlib_->detectNear(bgr, toLandmarks(result_.landmarksPx));
+      const FaceTracker::Nearby near = dlib_->detectNear(bgr, toShape68(result_.landmarksPx));
       fit.detectorRan = true;
       fit.facesDetected = near.faces;
       ok = near.match;
@@ -186,7 +187,17 @@ void FitTracker::finish(FaceFit& fit) {
   }
   const double dt = lastTimestampUs_ >= 0 ? (fit.timestampUs - lastTimestampUs_) / 1e6 : 0.0;
   lastTimestampUs_ = fit.timestampUs;
-  landmarkFilter_.apply(&fit.landmarksPx[0].x, dt);
+  // The filter runs in float on the interleaved points, as it always has (on the stack: track()
+  // allocates nothing here).
+  std::array<float, 2 * kNumLandmarks> points;
+  for (int i = 0; i < kNumLandmarks; ++i) {
+    const cv::Point2f p = toPoint2f(fit.landmarksPx[i]);
+    points[2 * i] = p.x;
+    points[2 * i + 1] = p.y;
+  }
+  landmarkFilter_.apply(points.data(), dt);
+  for (int i = 0; i < kNumLandmarks; ++i)
+    fit.landmarksPx[i] = toVector2d({points[2 * i], points[2 * i + 1]});
   float angles[3] = {fit.headPose.yawDeg, fit.headPose.pitchDeg, fit.headPose.rollDeg};
   poseFilter_.apply(angles, dt);
   fit.headPose.yawDeg = angles[0];

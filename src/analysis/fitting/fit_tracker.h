@@ -92,7 +92,7 @@ class FitTracker {
   bool useAam_ = false;
   bool haveState_ = false;
   ShapeState state_;
-  Landmarks lastGood_{};
+  Shape68 lastGood_ = zeroShape68();
   int framesSinceValidation_ = 0;
   OneEuroFilter landmarkFilter_, poseFilter_;
   int64_t lastTimestampUs_ = -1;

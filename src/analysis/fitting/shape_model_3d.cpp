@@ -42,10 +42,10 @@ void ShapeModel3D::project(const ShapeState& state, Eigen::VectorXf& outPx,
     outPx.segment<2>(2 * j) = sr * x.segment<3>(3 * j) + state.translation;
 }
 
-Landmarks ShapeModel3D::projectLandmarks(const ShapeState& state) const {
+Shape68 ShapeModel3D::projectLandmarks(const ShapeState& state) const {
   Eigen::VectorXf px;
   project(state, px);
-  return toLandmarks(px);
+  return toShape68(px);
 }
 
 Eigen::VectorXf ShapeModel3D::frontal(const Eigen::VectorXf& params) const {

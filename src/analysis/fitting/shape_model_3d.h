@@ -73,7 +73,7 @@ class ShapeModel3D {
   // The same without allocating: `shapeScratch` receives X(p).
   void project(const ShapeState& state, Eigen::VectorXf& outPx,
                Eigen::VectorXf& shapeScratch) const;
-  Landmarks projectLandmarks(const ShapeState& state) const;
+  Shape68 projectLandmarks(const ShapeState& state) const;
   // The frontal, unit-scale shape of p: (X(p).x, X(p).y) per point (136 values): the pose-free
   // 2D shape.
   Eigen::VectorXf frontal(const Eigen::VectorXf& params) const;

@@ -17,11 +17,15 @@ double median(std::vector<double> v) {
   return 0.5 * (upper + *std::max_element(v.begin(), v.begin() + mid));
 }
 
-double distance(cv::Point2f a, cv::Point2f b) { return std::hypot(a.x - b.x, a.y - b.y); }
+// In float, as the landmarks were measured.
+double distance(const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  const cv::Point2f fa = toPoint2f(a), fb = toPoint2f(b);
+  return std::hypot(fa.x - fb.x, fa.y - fb.y);
+}
 
 }  // namespace
 
-float interOcular(const Landmarks& l) { return static_cast<float>(distance(l[36], l[45])); }
+float interOcular(const Shape68& l) { return static_cast<float>(distance(l[36], l[45])); }
 
 TrackComparison compareTracks(const LandmarkTrack2d& a, const LandmarkTrack2d& b) {
   assert(a.size() == b.size());
@@ -49,8 +53,10 @@ TrackComparison compareTracks(const LandmarkTrack2d& a, const LandmarkTrack2d& b
     if (iod <= 0) continue;
     ++out.triples;
     for (int j = 0; j < kNumLandmarks; ++j) {
-      const cv::Point2f da = (*a[t + 1])[j] - 2.f * (*a[t])[j] + (*a[t - 1])[j];
-      const cv::Point2f db = (*b[t + 1])[j] - 2.f * (*b[t])[j] + (*b[t - 1])[j];
+      const cv::Point2f da =
+          toPoint2f((*a[t + 1])[j]) - 2.f * toPoint2f((*a[t])[j]) + toPoint2f((*a[t - 1])[j]);
+      const cv::Point2f db =
+          toPoint2f((*b[t + 1])[j]) - 2.f * toPoint2f((*b[t])[j]) + toPoint2f((*b[t - 1])[j]);
       ja.push_back(std::hypot(da.x, da.y) / iod);
       jb.push_back(std::hypot(db.x, db.y) / iod);
     }

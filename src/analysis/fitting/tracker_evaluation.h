@@ -20,7 +20,7 @@
 
 namespace mimic::analysis {
 
-using LandmarkTrack2d = std::vector<std::optional<Landmarks>>;
+using LandmarkTrack2d = std::vector<std::optional<Shape68>>;
 
 struct TrackComparison {
   int framesBoth = 0;      // frames where both are valid
@@ -29,7 +29,7 @@ struct TrackComparison {
   double jitter = 0, referenceJitter = 0;  // median second difference / iod: a's and b's
 };
 
-float interOcular(const Landmarks& landmarks);
+float interOcular(const Shape68& landmarks);
 
 TrackComparison compareTracks(const LandmarkTrack2d& a, const LandmarkTrack2d& reference);
 

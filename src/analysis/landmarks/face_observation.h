@@ -1,13 +1,12 @@
 // Per-frame result of the landmark tracker: 68 iBUG points or "lost".
 #pragma once
 
-#include <array>
 #include <cstdint>
 #include <opencv2/core/types.hpp>
 
-namespace mimic::analysis {
+#include "analysis/landmarks/shape68.h"
 
-constexpr int kNumLandmarks = 68;  // iBUG 68-point convention (0-based indices here)
+namespace mimic::analysis {
 
 enum class TrackStatus { kOk, kLost };
 
@@ -15,7 +14,7 @@ struct FaceObservation {
   int64_t seq = 0;
   int64_t timestampUs = 0;
   TrackStatus status = TrackStatus::kLost;
-  std::array<cv::Point2f, kNumLandmarks> landmarksPx{};  // image pixels; valid when kOk
+  Shape68 landmarksPx = zeroShape68();  // image pixels; valid when kOk
   cv::Rect2f faceBoxPx;       // box the shape predictor was run on; valid when kOk
   bool detectorRan = false;   // the face detector ran on this frame (vs. tracking only)
   int facesDetected = 0;      // faces the detector saw when it ran (0 otherwise)

@@ -68,14 +68,14 @@ struct Anchor {
   float scale = 0;
 };
 
-Anchor anchorOf(const Landmarks& points) {
+Anchor anchorOf(const Shape68& points) {
   constexpr float kCount = kAnchorLast - kAnchorFirst + 1;
   cv::Point2f centre(0, 0);
-  for (int i = kAnchorFirst; i <= kAnchorLast; ++i) centre += points[i];
+  for (int i = kAnchorFirst; i <= kAnchorLast; ++i) centre += toPoint2f(points[i]);
   centre *= 1.0f / kCount;
   float sumSquares = 0;
   for (int i = kAnchorFirst; i <= kAnchorLast; ++i) {
-    const cv::Point2f d = points[i] - centre;
+    const cv::Point2f d = toPoint2f(points[i]) - centre;
     sumSquares += d.dot(d);
   }
   return {centre, std::sqrt(sumSquares / kCount)};
@@ -93,14 +93,14 @@ cv::Rect2f boxAround(cv::Point2f centre, float width, float height) {
 
 float sideOf(const cv::Rect2f& box) { return std::sqrt(box.width * box.height); }
 
-BoxRelation relationOf(const cv::Rect2f& box, const Landmarks& points) {
+BoxRelation relationOf(const cv::Rect2f& box, const Shape68& points) {
   const Anchor anchor = anchorOf(points);
   const cv::Point2f centre = centreOf(box);
   return {(centre.x - anchor.centre.x) / anchor.scale, (centre.y - anchor.centre.y) / anchor.scale,
           box.width / anchor.scale, box.height / anchor.scale};
 }
 
-cv::Rect2f applyRelation(const BoxRelation& relation, const Landmarks& points) {
+cv::Rect2f applyRelation(const BoxRelation& relation, const Shape68& points) {
   const Anchor anchor = anchorOf(points);
   const cv::Point2f centre(anchor.centre.x + relation.dx * anchor.scale,
                            anchor.centre.y + relation.dy * anchor.scale);
@@ -196,7 +196,7 @@ struct FaceTracker::Impl {
 
   // The track.
   bool tracking = false;
-  Landmarks landmarks{};   // previous frame's
+  Shape68 landmarks = zeroShape68();  // previous frame's
   cv::Rect2f box;          // the previous frame's predictor box
   BoxRelation relation;    // from the last detection
   float detectedSide = 0;  // of the last detection's box
@@ -325,7 +325,7 @@ void FaceTracker::Impl::fit(const dlib::cv_image<dlib::bgr_pixel>& image, const 
   const dlib::full_object_detection shape = predictor(image, rect);
   for (int i = 0; i < kNumLandmarks; ++i) {
     const dlib::point p = shape.part(static_cast<unsigned long>(i));
-    landmarks[i] = cv::Point2f(static_cast<float>(p.x()), static_cast<float>(p.y()));
+    landmarks[i] = toVector2d({static_cast<float>(p.x()), static_cast<float>(p.y())});
   }
   box = fromDlib(rect);
   tracking = true;
@@ -417,7 +417,7 @@ FaceObservation FaceTracker::track(const cv::Mat& bgr, int64_t seq, int64_t time
 
 void FaceTracker::reset() { impl_->reset(); }
 
-void FaceTracker::follow(const Landmarks& landmarksPx) {
+void FaceTracker::follow(const Shape68& landmarksPx) {
   Impl& m = *impl_;
   if (m.detectedSide <= 0) return;
   m.landmarks = landmarksPx;
@@ -428,7 +428,7 @@ void FaceTracker::follow(const Landmarks& landmarksPx) {
   m.framesSinceSeen = 0;
 }
 
-FaceTracker::Nearby FaceTracker::detectNear(const cv::Mat& bgr, const Landmarks& landmarksPx) {
+FaceTracker::Nearby FaceTracker::detectNear(const cv::Mat& bgr, const Shape68& landmarksPx) {
   Impl& m = *impl_;
   Nearby out;
   if (m.detectedSide <= 0) return out;

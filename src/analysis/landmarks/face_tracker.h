@@ -37,7 +37,7 @@
 #include <memory>
 #include <opencv2/core/mat.hpp>
 
-#include "analysis/aam/shape_alignment.h"
+#include "analysis/landmarks/shape68.h"
 #include "analysis/landmarks/face_observation.h"
 #include "core/config.h"
 #include "core/error.h"
@@ -73,7 +73,7 @@ class FaceTracker {
   // Continues the track from landmarks found by another tracker (the AAM fitter): the next
   // track() runs the predictor in the box these landmarks give (with the relation of the last
   // detection) instead of where this tracker last was. No-op before the first detection.
-  void follow(const Landmarks& landmarksPx);
+  void follow(const Shape68& landmarksPx);
 
   // Runs the detector in a region around `landmarksPx` (as track()'s periodic validation does)
   // and returns how many faces of at least minFacePx it found there, and whether one of them
@@ -82,7 +82,7 @@ class FaceTracker {
     int faces = 0;
     bool match = false;
   };
-  Nearby detectNear(const cv::Mat& bgr, const Landmarks& landmarksPx);
+  Nearby detectNear(const cv::Mat& bgr, const Shape68& landmarksPx);
 
   // True when the next track() will carry the face over rather than search the whole frame.
   bool isTracking() const;

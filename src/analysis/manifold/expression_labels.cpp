@@ -1,5 +1,6 @@
 #include "analysis/manifold/expression_labels.h"
 
+#include <array>
 #include <cmath>
 
 namespace mimic::analysis {
@@ -8,7 +9,16 @@ namespace {
 
 constexpr int kRigid[] = {27, 28, 29, 30, 31, 32, 33, 34, 35, 36, 39, 42, 45};
 
-cv::Point2f mean(const Landmarks& p, std::initializer_list<int> idx) {
+// The measures are taken in float, on the points as the analysis measured them.
+using Points = std::array<cv::Point2f, kNumLandmarks>;
+
+Points toPoints(const Shape68& shape) {
+  Points p;
+  for (int i = 0; i < kNumLandmarks; ++i) p[i] = toPoint2f(shape[i]);
+  return p;
+}
+
+cv::Point2f mean(const Points& p, std::initializer_list<int> idx) {
   cv::Point2f s(0, 0);
   for (int i : idx) s += p[i];
   return s * (1.f / static_cast<float>(idx.size()));
@@ -19,7 +29,7 @@ struct Measures {
       browGap, eyeOpen;
 };
 
-Measures measure(const Landmarks& p) {
+Measures measure(const Points& p) {
   const float eyeY = 0.5f * (mean(p, {36, 37, 38, 39, 40, 41}).y + mean(p, {42, 43, 44, 45, 46, 47}).y);
   Measures m;
   m.cornerHeight = p[33].y - 0.5f * (p[48].y + p[54].y);  // up is positive
@@ -38,7 +48,8 @@ Measures measure(const Landmarks& p) {
 
 }  // namespace
 
-ExpressionFeatures expressionFeatures(const Landmarks& neutral, const Landmarks& expression) {
+ExpressionFeatures expressionFeatures(const Shape68& neutralShape, const Shape68& expressionShape) {
+  const Points neutral = toPoints(neutralShape), expression = toPoints(expressionShape);
   // Align the expression onto the neutral on rigid points only, so that a jaw drop or a brow
   // raise is not absorbed by the similarity.
   Eigen::VectorXf from(2 * std::size(kRigid)), to(2 * std::size(kRigid));
@@ -48,7 +59,7 @@ ExpressionFeatures expressionFeatures(const Landmarks& neutral, const Landmarks&
     to(2 * k) = neutral[kRigid[k]].x;
     to(2 * k + 1) = neutral[kRigid[k]].y;
   }
-  const Landmarks e = toLandmarks(alignSimilarity(from, to).apply(toShapeVector(expression)));
+  const Points e = toPoints(toShape68(alignSimilarity(from, to).apply(toShapeVector(expressionShape))));
   const float iod = std::hypot(mean(neutral, {42, 43, 44, 45, 46, 47}).x - mean(neutral, {36, 37, 38, 39, 40, 41}).x,
                                mean(neutral, {42, 43, 44, 45, 46, 47}).y - mean(neutral, {36, 37, 38, 39, 40, 41}).y);
   const Measures a = measure(neutral), b = measure(e);
@@ -65,7 +76,7 @@ ExpressionFeatures expressionFeatures(const Landmarks& neutral, const Landmarks&
   return f;
 }
 
-ExpressionLabel suggestLabel(const Landmarks& neutral, const Landmarks& expression, float t) {
+ExpressionLabel suggestLabel(const Shape68& neutral, const Shape68& expression, float t) {
   ExpressionLabel out;
   const ExpressionFeatures f = expressionFeatures(neutral, expression);
   out.features = f;
@@ -88,7 +99,7 @@ ExpressionLabel suggestLabel(const Landmarks& neutral, const Landmarks& expressi
 
 std::vector<ExpressionLabel> labelDirections(const AamModel& aam, const DominantDirections& dirs,
                                              float threshold) {
-  const Landmarks neutral = aam.synthesizeShape(dirs.neutral);
+  const Shape68 neutral = aam.synthesizeShape(dirs.neutral);
   std::vector<ExpressionLabel> out;
   for (int i = 0; i < dirs.numDirections(); ++i)
     out.push_back(suggestLabel(neutral, aam.synthesizeShape(dirs.neutral + dirs.directions.col(i)),

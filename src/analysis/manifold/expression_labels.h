@@ -49,8 +49,8 @@ struct ExpressionLabel {
   ExpressionFeatures features;
 };
 
-ExpressionFeatures expressionFeatures(const Landmarks& neutral, const Landmarks& expression);
-ExpressionLabel suggestLabel(const Landmarks& neutral, const Landmarks& expression,
+ExpressionFeatures expressionFeatures(const Shape68& neutral, const Shape68& expression);
+ExpressionLabel suggestLabel(const Shape68& neutral, const Shape68& expression,
                              float threshold = 0.04f);
 
 // One suggestion per dominant direction: the AAM shape at neutral + direction against the AAM

@@ -99,8 +99,9 @@ core::Result<std::vector<CalibrationSample>> collectCalibrationSamples(
     s.seq = frame.seq;
     cv::cvtColor(frame.bgr(crop), s.image, cv::COLOR_BGR2GRAY);
     for (int i = 0; i < kNumLandmarks; ++i)
-      s.landmarksPx[i] = obs.landmarksPx[i] - cv::Point2f(static_cast<float>(crop.x),
-                                                          static_cast<float>(crop.y));
+      s.landmarksPx[i] = toVector2d(toPoint2f(obs.landmarksPx[i]) -
+                                    cv::Point2f(static_cast<float>(crop.x),
+                                                static_cast<float>(crop.y)));
     samples.push_back(std::move(s));
   }
   stats.trackSeconds = secondsSince(t0);

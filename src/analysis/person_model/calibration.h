@@ -86,7 +86,7 @@ struct CalibrationOptions {
 struct CalibrationSample {
   int64_t seq = 0;  // source frame index
   cv::Mat image;
-  Landmarks landmarksPx{};
+  Shape68 landmarksPx = zeroShape68();
 };
 
 // framesTurned counts samples outside the pose thresholds.

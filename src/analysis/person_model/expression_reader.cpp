@@ -49,11 +49,11 @@ cv::Mat ExpressionReader::synthesizeAt(cv::Point2f disk, cv::Size size) const {
   return aam_.renderFace(appearanceAt(disk), size);
 }
 
-Landmarks ExpressionReader::shapeAt(cv::Point2f disk) const {
+Shape68 ExpressionReader::shapeAt(cv::Point2f disk) const {
   return aam_.synthesizeShape(appearanceAt(disk));
 }
 
-Landmarks ExpressionReader::neutralShape() const {
+Shape68 ExpressionReader::neutralShape() const {
   return aam_.synthesizeShape(model_->manifold.neutral);
 }
 

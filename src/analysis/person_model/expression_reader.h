@@ -44,8 +44,8 @@ class ExpressionReader {
   // The person's face (grey, `size`) synthesised at disk point `disk` (clamped to the disk).
   cv::Mat synthesizeAt(cv::Point2f disk, cv::Size size) const;
   // The 68-point shape there (AAM reference-frame pixels), and at the manifold's neutral.
-  Landmarks shapeAt(cv::Point2f disk) const;
-  Landmarks neutralShape() const;
+  Shape68 shapeAt(cv::Point2f disk) const;
+  Shape68 neutralShape() const;
 
   const PersonModel& model() const { return *model_; }
   const AamModel& aam() const { return aam_; }

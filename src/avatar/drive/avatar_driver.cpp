@@ -142,15 +142,15 @@ void AvatarDriver::publish() {
   for (const auto& [from, to] : transfer_) pose_.weights[static_cast<size_t>(to)] = solved_[static_cast<size_t>(from)];
 }
 
-void AvatarDriver::setPersonNeutral(const analysis::Landmarks& neutralPx) {
-  const Shape68 s = toShape68(neutralPx);
+void AvatarDriver::setPersonNeutral(const analysis::Shape68& neutralPx) {
+  const Shape68 s = neutralPx;
   const Similarity f = canonicalFrame(s);
   for (int i = 0; i < kMarkers; ++i) personNeutral_[i] = f.apply(s[i]);
   haveNeutral_ = fixedNeutral_ = true;
 }
 
-void AvatarDriver::setShapeTargets(const analysis::Landmarks& shapePx) {
-  const Shape68 s = toShape68(shapePx);
+void AvatarDriver::setShapeTargets(const analysis::Shape68& shapePx) {
+  const Shape68 s = shapePx;
   const Similarity toCanonical = canonicalFrame(s);
   for (int i = 0; i < kMarkers; ++i) scratch_[i] = toCanonical.apply(s[i]);
   if (!haveNeutral_) {

@@ -77,7 +77,7 @@ class AvatarDriver {
   DriveMode mode() const { return mode_; }
 
   // The person's neutral shape in image pixels (any scale/position); replaces the estimate.
-  void setPersonNeutral(const analysis::Landmarks& neutralPx);
+  void setPersonNeutral(const analysis::Shape68& neutralPx);
   // One analysed frame: its fit and (with a person model) its manifold reading.
   void observe(const analysis::FaceFit& face, const analysis::ExpressionReading& reading = {});
   // Interactive control: the disk point the user drags (mimic: through CMa; landmarks: the
@@ -101,7 +101,7 @@ class AvatarDriver {
   AvatarDriver(MotionModels motion, std::optional<LandmarkRetargeter> retarget,
                size_t solveChannels, size_t channels);
   void publish();  // solved_ -> pose_.weights (through transfer_ on the name route)
-  void setShapeTargets(const analysis::Landmarks& shapePx);
+  void setShapeTargets(const analysis::Shape68& shapePx);
   void setWeightTargets();  // from target_ (avatar weights) through the landmark basis
   void observePose(const analysis::FaceFit& face);
   void stepHead(double dt);

@@ -13,22 +13,14 @@
 #include <string>
 #include <vector>
 
-#include "analysis/aam/shape_alignment.h"  // analysis::Landmarks
-#include "analysis/landmarks/face_observation.h"
+#include "analysis/landmarks/shape68.h"
 #include "core/error.h"
 
 namespace mimic::avatar {
 
 constexpr int kMarkers = analysis::kNumLandmarks;  // 68 iBUG markers
 
-using Shape68 = std::array<Eigen::Vector2d, kMarkers>;
-
-// The analysis's landmarks (float pixels) as a Shape68.
-inline Shape68 toShape68(const analysis::Landmarks& px) {
-  Shape68 s{};
-  for (int i = 0; i < kMarkers; ++i) s[i] = {px[i].x, px[i].y};
-  return s;
-}
+using analysis::Shape68;  // the project's one 68-point type (analysis/landmarks/shape68.h)
 
 // What it represents: one recording's landmarks in image pixels, frame by frame.
 // Guarantees (from the readers): timestamps strictly increasing; landmarksPx[i] is all zero

@@ -13,15 +13,15 @@ namespace {
 constexpr int kSolvePasses = 4;        // warm-started solves per face when building (x sweeps)
 constexpr int kMaxHeldOutFaces = 400;  // spread evenly over the corpus
 
-Shape68 canonical(const analysis::Landmarks& px) {
-  Shape68 s = toShape68(px);
+Shape68 canonical(const analysis::Shape68& px) {
+  Shape68 s = px;
   const Similarity f = canonicalFrame(s);
   for (int i = 0; i < kMarkers; ++i) s[i] = f.apply(s[i]);
   return s;
 }
 
 // Independent (cold-started) solve, iterated to convergence for the offline build.
-Eigen::VectorXf solvePose(const analysis::Landmarks& facePx, const analysis::Landmarks& neutralPx,
+Eigen::VectorXf solvePose(const analysis::Shape68& facePx, const analysis::Shape68& neutralPx,
                           LandmarkRetargeter& retargeter) {
   std::vector<float> w(static_cast<size_t>(retargeter.channelCount()), 0.f);
   retargeter.resetWarmStart();
@@ -37,7 +37,7 @@ double adjustedR2(double residualSS, double totalSS, int samples, int regressors
   return 1.0 - (1.0 - r2) * (samples - 1) / static_cast<double>(samples - regressors - 1);
 }
 
-void solveAvatarPose(const analysis::Landmarks& facePx, const analysis::Landmarks& neutralPx,
+void solveAvatarPose(const analysis::Shape68& facePx, const analysis::Shape68& neutralPx,
                      LandmarkRetargeter& retargeter, std::span<float> weights) {
   const Shape68 face = canonical(facePx), neutral = canonical(neutralPx);
   Shape68 d{};
@@ -66,7 +66,7 @@ core::Result<RetargetMap> RetargetMap::build(const analysis::PersonModel& person
   const int m = static_cast<int>(db.size());
   map.databaseSize_ = m;
   const Eigen::VectorXf& ch0 = person.manifold.neutral;
-  const analysis::Landmarks neutralShape = aam.synthesizeShape(ch0);
+  const analysis::Shape68 neutralShape = aam.synthesizeShape(ch0);
 
   // 1. The avatar's poses of the reduced database.
   map.poses_.resize(map.channels_, m);

@@ -105,7 +105,7 @@ class RetargetMap {
 
 // The avatar pose (weights) whose landmarks move like a person's face of AAM shape `facePx`
 // relative to the person's neutral `neutralPx` (both AAM reference-frame pixels).
-void solveAvatarPose(const analysis::Landmarks& facePx, const analysis::Landmarks& neutralPx,
+void solveAvatarPose(const analysis::Shape68& facePx, const analysis::Shape68& neutralPx,
                      LandmarkRetargeter& retargeter, std::span<float> weights);
 
 }  // namespace mimic::avatar

@@ -131,7 +131,7 @@ core::Result<FoundLandmarks> findLandmarks(const avatar::AvatarModel& model,
 
   double snap = 0;
   for (int i = 0; i < kLandmarks; ++i) {
-    const cv::Point2f p = face.landmarksPx[static_cast<size_t>(i)];
+    const cv::Point2f p = analysis::toPoint2f(face.landmarksPx[static_cast<size_t>(i)]);
     // Pixel-centre coordinates (dlib) -> the pixel under the point; off the background, the
     // nearest covered pixel (a jaw-line point sits on the silhouette).
     const int px = std::clamp(static_cast<int>(std::lround(p.x)), 0, size.width - 1);

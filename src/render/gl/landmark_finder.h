@@ -23,6 +23,7 @@
 #include <string>
 #include <vector>
 
+#include "analysis/landmarks/shape68.h"
 #include "avatar/model/avatar_model.h"
 #include "core/error.h"
 
@@ -35,7 +36,7 @@ struct LandmarkSearchOptions {
 
 struct FoundLandmarks {
   std::vector<avatar::VertexRef> landmarks;  // 68, iBUG order
-  std::array<cv::Point2f, 68> detectedPx{};  // the detector's points on the render
+  analysis::Shape68 detectedPx = analysis::zeroShape68();  // the detector's points on the render
   cv::Mat render;                            // the frontal render the detector saw (BGR)
   double iodWorld = 0;                       // inter-ocular distance of the chosen vertices
   // Mean world distance between the unprojected points and their chosen vertices (how far the
