@@ -7,7 +7,7 @@
 
 #include <string>
 
-#include "analysis/face_observation.h"
+#include "analysis/landmarks/face_observation.h"
 #include "analysis/person_model/person_model.h"
 #include "avatar/learning/landmark_track.h"
 #include "avatar/drive/dynamics_choice.h"

@@ -1,7 +1,7 @@
 // FaceTracker behaviour: model errors, losing and finding faces, choosing among several
 // faces, the detector's cadence, and the mapping of boxes through resampled detections.
 // (Agreement with dlib run directly, accuracy and jitter: face_tracker_accuracy_test.cpp.)
-#include "analysis/face_tracker.h"
+#include "analysis/landmarks/face_tracker.h"
 #include "tracker_test_support.h"
 
 #include <gtest/gtest.h>
@@ -255,7 +255,7 @@ TEST_F(FaceTrackerTest, DownscaledDetectionMatchesNativeDetection) {
   ASSERT_EQ(scaled.status, TrackStatus::kOk);
   double sum = 0;
   for (int i = 0; i < kNumLandmarks; ++i) {
-    sum += distance(scaled.landmarksPx[i], upscaled2(native.landmarksPx[i]));
+    sum += distance(toPoint2f(scaled.landmarksPx[i]), upscaled2(toPoint2f(native.landmarksPx[i])));
   }
   EXPECT_LT(sum / kNumLandmarks, 3.0);
   EXPECT_NEAR(scaled.faceBoxPx.width, 2 * native.faceBoxPx.width,

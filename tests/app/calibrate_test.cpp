@@ -10,7 +10,7 @@
 #include <string>
 
 #include "analysis/aam/aam_model.h"
-#include "analysis/face_tracker.h"
+#include "analysis/landmarks/face_tracker.h"
 #include "analysis/manifold/expression_labels.h"
 #include "analysis/person_model/person_model.h"
 #include "app/command.h"
@@ -124,7 +124,7 @@ TEST(CalibrateCommandTest, CalibratesAndInspectsARecording) {
     avatar::Shape68 s;
     for (int i = 0; i < avatar::kMarkers; ++i)
       s[i] = obs.status == analysis::TrackStatus::kOk
-                 ? Eigen::Vector2d(obs.landmarksPx[i].x, obs.landmarksPx[i].y)
+                 ? obs.landmarksPx[i]
                  : Eigen::Vector2d::Zero();
     track.timestampsUs.push_back(f.timestampUs);
     track.ok.push_back(obs.status == analysis::TrackStatus::kOk);

@@ -90,8 +90,9 @@ class PresenterTest : public ::testing::Test {
     presenter_ = main_->presenter();
     ASSERT_NE(presenter_, nullptr);
     face_.status = analysis::FitStatus::kOk;
-    const analysis::Landmarks n = analysis::syntheticFrontalFace();
-    for (int i = 0; i < 68; ++i) face_.landmarksPx[i] = cv::Point2f(320, 240) + 4.0f * n[i];
+    const analysis::Shape68 n = analysis::syntheticFrontalFace();
+    for (int i = 0; i < 68; ++i)
+      face_.landmarksPx[i] = analysis::toVector2d(cv::Point2f(320, 240) + 4.0f * analysis::toPoint2f(n[i]));
   }
 
   void present(int frames = 1) {

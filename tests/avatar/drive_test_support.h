@@ -69,8 +69,8 @@ inline analysis::FaceFit headFace(const ExpressionSolver& solver, std::span<cons
   f.status = analysis::FitStatus::kOk;
   for (int i = 0; i < kMarkers; ++i) {
     const Eigen::Vector2d p = solver.retargeter().neutral()[i] + d[i];
-    f.landmarksPx[i] = cv::Point2f(static_cast<float>(320 + 80 * p.x()),
-                                   static_cast<float>(240 + 80 * p.y()));
+    f.landmarksPx[i] = analysis::toVector2d(cv::Point2f(static_cast<float>(320 + 80 * p.x()),
+                                                        static_cast<float>(240 + 80 * p.y())));
   }
   return f;
 }

@@ -1,10 +1,9 @@
 #include "analysis/fitting/fit_tracker.h"
 
+#include <array>
 #include <cmath>
 
 #include "analysis/fitting/face_template_3d.h"
-#include "analysis/fitting/nonrigid_sfm.h"
-#include "analysis/person_model/calibration.h"
 
 namespace mimic::analysis {
 
@@ -45,8 +44,7 @@ FitTracker::FitTracker(std::unique_ptr<FaceTracker> dlib, std::shared_ptr<const 
     fitter_.emplace(person_->aam, *shape_, options_.fitter);
     gate_ = person_->fitGate * options_.gateScale;
   } else {
-    shape_.emplace(ShapeModel3DData{normaliseShape3d(genericFaceTemplate3d()),
-                                    Eigen::MatrixXf(3 * kNumLandmarks, 0), Eigen::VectorXf(0)});
+    shape_.emplace(genericRigidModel());
   }
   if (!options_.useAam) useAam_ = false;
   else useAam_ = fitter_.has_value();
@@ -69,7 +67,7 @@ void FitTracker::accept(FaceFit& fit) {
   state_ = result_.state;
   haveState_ = true;
   fit.status = FitStatus::kOk;
-  fit.landmarksPx = toLandmarks(result_.landmarksPx);
+  fit.landmarksPx = toShape68(result_.landmarksPx);
   lastGood_ = fit.landmarksPx;
   fit.headPose = state_.pose();
   fit.residual = result_.residual;
@@ -114,11 +112,7 @@ FaceFit FitTracker::fromDlib(const FaceObservation& obs, const cv::Mat& bgr) {
   if (obs.status != TrackStatus::kOk) return fit;
   fit.status = FitStatus::kOk;
   fit.landmarksPx = obs.landmarksPx;
-  const Eigen::VectorXf points = toShapeVector(obs.landmarksPx);
-  ShapeState state = shape_->similarityStart(points);
-  ShapeFitOptions o;
-  o.maxIterations = 20;
-  shape_->fit(points, state, shapeScratch_, o);
+  const ShapeState state = shape_->fitLandmarks(toShapeVector(obs.landmarksPx), shapeScratch_);
   fit.headPose = state.pose();
   appearanceFromLandmarks(bgr, fit, state);
   return fit;
@@ -138,7 +132,7 @@ FaceFit FitTracker::track(const cv::Mat& bgr, int64_t seq, int64_t timestampUs) 
     bool ok = fitFrom(bgr, state_);
     if (ok && options_.validateInterval > 0 && ++framesSinceValidation_ >= options_.validateInterval) {
       framesSinceValidation_ = 0;
-      const FaceTracker::Nearby near = dlib_->detectNear(bgr, toLandmarks(result_.landmarksPx));
+      const FaceTracker::Nearby near = dlib_->detectNear(bgr, toShape68(result_.landmarksPx));
       fit.detectorRan = true;
       fit.facesDetected = near.faces;
       ok = near.match;
@@ -169,11 +163,7 @@ FaceFit FitTracker::track(const cv::Mat& bgr, int64_t seq, int64_t timestampUs) 
     finish(fit);
     return fit;
   }
-  const Eigen::VectorXf points = toShapeVector(obs.landmarksPx);
-  ShapeState start = shape_->similarityStart(points);
-  ShapeFitOptions o;
-  o.maxIterations = 20;
-  shape_->fit(points, start, shapeScratch_, o);
+  const ShapeState start = shape_->fitLandmarks(toShapeVector(obs.landmarksPx), shapeScratch_);
   if (fitFrom(bgr, start)) {
     framesSinceValidation_ = 0;
     accept(fit);
@@ -197,7 +187,17 @@ void FitTracker::finish(FaceFit& fit) {
   }
   const double dt = lastTimestampUs_ >= 0 ? (fit.timestampUs - lastTimestampUs_) / 1e6 : 0.0;
   lastTimestampUs_ = fit.timestampUs;
-  landmarkFilter_.apply(&fit.landmarksPx[0].x, dt);
+  // The filter runs in float on the interleaved points, as it always has (on the stack: track()
+  // allocates nothing here).
+  std::array<float, 2 * kNumLandmarks> points;
+  for (int i = 0; i < kNumLandmarks; ++i) {
+    const cv::Point2f p = toPoint2f(fit.landmarksPx[i]);
+    points[2 * i] = p.x;
+    points[2 * i + 1] = p.y;
+  }
+  landmarkFilter_.apply(points.data(), dt);
+  for (int i = 0; i < kNumLandmarks; ++i)
+    fit.landmarksPx[i] = toVector2d({points[2 * i], points[2 * i + 1]});
   float angles[3] = {fit.headPose.yawDeg, fit.headPose.pitchDeg, fit.headPose.rollDeg};
   poseFilter_.apply(angles, dt);
   fit.headPose.yawDeg = angles[0];

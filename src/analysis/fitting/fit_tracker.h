@@ -31,7 +31,7 @@
 #include <optional>
 #include <opencv2/core/mat.hpp>
 
-#include "analysis/face_tracker.h"
+#include "analysis/landmarks/face_tracker.h"
 #include "analysis/fitting/aam_fitter.h"
 #include "analysis/fitting/face_fit.h"
 #include "analysis/fitting/one_euro_filter.h"
@@ -92,7 +92,7 @@ class FitTracker {
   bool useAam_ = false;
   bool haveState_ = false;
   ShapeState state_;
-  Landmarks lastGood_{};
+  Shape68 lastGood_ = zeroShape68();
   int framesSinceValidation_ = 0;
   OneEuroFilter landmarkFilter_, poseFilter_;
   int64_t lastTimestampUs_ = -1;

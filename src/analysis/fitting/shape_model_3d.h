@@ -73,7 +73,7 @@ class ShapeModel3D {
   // The same without allocating: `shapeScratch` receives X(p).
   void project(const ShapeState& state, Eigen::VectorXf& outPx,
                Eigen::VectorXf& shapeScratch) const;
-  Landmarks projectLandmarks(const ShapeState& state) const;
+  Shape68 projectLandmarks(const ShapeState& state) const;
   // The frontal, unit-scale shape of p: (X(p).x, X(p).y) per point (136 values): the pose-free
   // 2D shape.
   Eigen::VectorXf frontal(const Eigen::VectorXf& params) const;
@@ -86,6 +86,13 @@ class ShapeModel3D {
   // place). Returns the RMS point distance in pixels after the fit.
   float fit(const Eigen::VectorXf& pointsPx, ShapeState& state, ShapeFitScratch& scratch,
             const ShapeFitOptions& options = {}) const;
+
+  // The fit of dlib's 68 points (the one every dlib-placed face goes through: the tracker's
+  // dlib frames and AAM starts, calibration, estimateHeadPose): similarityStart, then fit() with
+  // kLandmarkFitIterations iterations and the other options at their defaults. With no modes
+  // (the generic template) this is a rigid weak-perspective pose fit.
+  static constexpr int kLandmarkFitIterations = 20;
+  ShapeState fitLandmarks(const Eigen::VectorXf& pointsPx, ShapeFitScratch& scratch) const;
 
  private:
   ShapeModel3DData data_;

@@ -5,7 +5,7 @@
 //     (FaceTracker), keeps frames whose track is ok and whose face box is at least
 //     `minFaceBoxPx`, and of those every `frameStride`-th, as grey crops with their landmarks.
 //     Callers with landmarks of their own (rendered faces, annotated stills) skip this step.
-//  2. buildPersonModel, from the samples:
+//  2. buildPersonModel, from the samples (one function of calibration.cpp per step below):
 //     - the 2.5D shape model (thesis 6.2, poseFree = true, the default): the person's 3D shape
 //       model by non-rigid structure from motion on the samples' landmarks (nonrigid_sfm.h),
 //       every sample's head pose and 3D shape fitted to its landmarks;
@@ -29,7 +29,7 @@
 #include <string>
 #include <vector>
 
-#include "analysis/face_observation.h"
+#include "analysis/landmarks/face_observation.h"
 #include "analysis/fitting/aam_fitter.h"
 #include "analysis/fitting/nonrigid_sfm.h"
 #include "analysis/person_model/person_model.h"
@@ -86,7 +86,7 @@ struct CalibrationOptions {
 struct CalibrationSample {
   int64_t seq = 0;  // source frame index
   cv::Mat image;
-  Landmarks landmarksPx{};
+  Shape68 landmarksPx = zeroShape68();
 };
 
 // framesTurned counts samples outside the pose thresholds.
@@ -117,10 +117,5 @@ core::Result<PersonModel> calibratePerson(capture::FrameSource& source, const st
                                           const core::TrackerConfig& config,
                                           const CalibrationOptions& options = {},
                                           CalibrationStats* stats = nullptr);
-
-// Yaw and pitch (degrees) of the six-point template fit that models before issue 10 used for
-// their pose component (PersonModel::poseToAppearance of non-pose-free models): kept so that
-// their readings do not change. New code uses estimateHeadPose (fitting/face_template_3d.h).
-Eigen::Vector2f legacyYawPitch(const Landmarks& landmarksPx);
 
 }  // namespace mimic::analysis

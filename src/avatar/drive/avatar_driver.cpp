@@ -99,7 +99,7 @@ void AvatarDriver::setMode(DriveMode mode) {
   if (active_->enter()) lost_ = false;
 }
 
-void AvatarDriver::setPersonNeutral(const analysis::Landmarks& neutralPx) {
+void AvatarDriver::setPersonNeutral(const analysis::Shape68& neutralPx) {
   motion_->setPersonNeutral(neutralPx);
 }
 

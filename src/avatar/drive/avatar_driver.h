@@ -57,7 +57,7 @@ class AvatarDriver {
   DriveMode mode() const { return active_->mode(); }
 
   // The person's neutral shape in image pixels (any scale/position); replaces the estimate.
-  void setPersonNeutral(const analysis::Landmarks& neutralPx);
+  void setPersonNeutral(const analysis::Shape68& neutralPx);
   // One analysed frame: its fit and (with a person model) its manifold reading. A face that is
   // not ok counts as lost.
   void observe(const analysis::FaceFit& face, const analysis::ExpressionReading& reading = {});

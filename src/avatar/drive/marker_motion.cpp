@@ -15,15 +15,15 @@ MarkerMotion::MarkerMotion(MotionModels motion, const Shape68& neutral)
       targets_(motion_.axisCount(), 0.0),
       markers_(kMarkers) {}
 
-void MarkerMotion::setPersonNeutral(const analysis::Landmarks& neutralPx) {
-  const Shape68 s = toShape68(neutralPx);
+void MarkerMotion::setPersonNeutral(const analysis::Shape68& neutralPx) {
+  const Shape68& s = neutralPx;
   const Similarity f = canonicalFrame(s);
   for (int i = 0; i < kMarkers; ++i) personNeutral_[i] = f.apply(s[i]);
   haveNeutral_ = fixedNeutral_ = true;
 }
 
-void MarkerMotion::targetShape(const analysis::Landmarks& shapePx) {
-  const Shape68 s = toShape68(shapePx);
+void MarkerMotion::targetShape(const analysis::Shape68& shapePx) {
+  const Shape68& s = shapePx;
   const Similarity toCanonical = canonicalFrame(s);
   for (int i = 0; i < kMarkers; ++i) scratch_[i] = toCanonical.apply(s[i]);
   if (!haveNeutral_) {

@@ -14,7 +14,7 @@
 #include <span>
 #include <vector>
 
-#include "analysis/aam/shape_alignment.h"
+#include "analysis/landmarks/shape68.h"
 #include "avatar/drive/expression_solver.h"
 #include "avatar/motion/motion_models.h"
 
@@ -25,9 +25,9 @@ class MarkerMotion {
   MarkerMotion(MotionModels motion, const Shape68& neutral);
 
   // The person's neutral shape in image pixels (any scale/position); replaces the estimate.
-  void setPersonNeutral(const analysis::Landmarks& neutralPx);
+  void setPersonNeutral(const analysis::Shape68& neutralPx);
   // Targets from a face shape in image pixels (updates the online neutral unless it is fixed).
-  void targetShape(const analysis::Landmarks& shapePx);
+  void targetShape(const analysis::Shape68& shapePx);
   // Targets from weights on the solver's model: the avatar's landmarks there.
   void targetWeights(const ExpressionSolver& solver, std::span<const float> weights);
   // Restarts the motion models at the current targets (a drive taking over from the pose shown).

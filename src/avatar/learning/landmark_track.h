@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-#include "analysis/face_observation.h"
+#include "analysis/landmarks/face_observation.h"
 #include "avatar/motion/motion_signals.h"  // Shape68
 #include "core/error.h"
 

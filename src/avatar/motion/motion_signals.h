@@ -19,20 +19,13 @@
 #include <span>
 #include <vector>
 
-#include "analysis/aam/shape_alignment.h"  // analysis::Landmarks
+#include "analysis/landmarks/shape68.h"
 
 namespace mimic::avatar {
 
 constexpr int kMarkers = analysis::kNumLandmarks;  // 68 iBUG markers
 
-using Shape68 = std::array<Eigen::Vector2d, kMarkers>;
-
-// The analysis's landmarks (float pixels) as a Shape68.
-inline Shape68 toShape68(const analysis::Landmarks& px) {
-  Shape68 s{};
-  for (int i = 0; i < kMarkers; ++i) s[i] = {px[i].x, px[i].y};
-  return s;
-}
+using analysis::Shape68;  // the project's one 68-point type (analysis/landmarks/shape68.h)
 
 // The motion models' fixed internal update rate. 25 Hz is the rate of the largest training
 // recording (FGNet franck.webm); other recordings are resampled to it.

@@ -13,15 +13,15 @@ namespace {
 constexpr int kSolvePasses = 4;        // warm-started solves per face when building (x sweeps)
 constexpr int kMaxHeldOutFaces = 400;  // spread evenly over the corpus
 
-Shape68 canonical(const analysis::Landmarks& px) {
-  Shape68 s = toShape68(px);
+Shape68 canonical(const analysis::Shape68& px) {
+  Shape68 s = px;
   const Similarity f = canonicalFrame(s);
   for (int i = 0; i < kMarkers; ++i) s[i] = f.apply(s[i]);
   return s;
 }
 
 // Independent (cold-started) solve, iterated to convergence for the offline build.
-Eigen::VectorXf solvePose(const analysis::Landmarks& facePx, const analysis::Landmarks& neutralPx,
+Eigen::VectorXf solvePose(const analysis::Shape68& facePx, const analysis::Shape68& neutralPx,
                           LandmarkRetargeter& retargeter) {
   std::vector<float> w(static_cast<size_t>(retargeter.channelCount()), 0.f);
   retargeter.resetWarmStart();
@@ -37,7 +37,7 @@ double adjustedR2(double residualSS, double totalSS, int samples, int regressors
   return 1.0 - (1.0 - r2) * (samples - 1) / static_cast<double>(samples - regressors - 1);
 }
 
-void solveAvatarPose(const analysis::Landmarks& facePx, const analysis::Landmarks& neutralPx,
+void solveAvatarPose(const analysis::Shape68& facePx, const analysis::Shape68& neutralPx,
                      LandmarkRetargeter& retargeter, std::span<float> weights) {
   const Shape68 face = canonical(facePx), neutral = canonical(neutralPx);
   Shape68 d{};
@@ -65,7 +65,7 @@ core::Result<void> checkPersonModel(const analysis::PersonModel& person) {
 // 1. The avatar's poses of the reduced database (channels x faces).
 Eigen::MatrixXf solveDatabasePoses(const analysis::PersonModel& person,
                                    const analysis::AamModel& aam,
-                                   const analysis::Landmarks& neutralShape,
+                                   const analysis::Shape68& neutralShape,
                                    LandmarkRetargeter& retargeter) {
   const std::vector<int>& db = person.reducedDatabase.frames;
   Eigen::MatrixXf poses(retargeter.channelCount(), static_cast<Eigen::Index>(db.size()));
@@ -126,7 +126,7 @@ core::Result<RetargetMap> RetargetMap::build(const analysis::PersonModel& person
   RetargetMap map;
   map.channels_ = retargeter.channelCount();
   map.databaseSize_ = static_cast<int>(person.reducedDatabase.frames.size());
-  const analysis::Landmarks neutralShape = aam.synthesizeShape(person.manifold.neutral);
+  const analysis::Shape68 neutralShape = aam.synthesizeShape(person.manifold.neutral);
 
   map.poses_ = solveDatabasePoses(person, aam, neutralShape, retargeter);  // 1.
   const Eigen::VectorXf neutralPose = solvePose(neutralShape, neutralShape, retargeter);
@@ -189,7 +189,7 @@ core::Result<void> RetargetMap::fitMap(const analysis::PersonModel& person,
 // 4. Held-out error over the corpus faces outside the database.
 void RetargetMap::measureHeldOut(const analysis::PersonModel& person,
                                  const analysis::AamModel& aam,
-                                 const analysis::Landmarks& neutralShape,
+                                 const analysis::Shape68& neutralShape,
                                  const Eigen::VectorXf& neutralPose,
                                  LandmarkRetargeter& retargeter) {
   std::vector<char> inDb(static_cast<size_t>(person.corpus.cols()), 0);
@@ -220,7 +220,7 @@ void RetargetMap::measureHeldOut(const analysis::PersonModel& person,
 
 // 5. CMa: the disk -> c_a, through the neutral and the dominant directions' avatar poses.
 void RetargetMap::fitCma(const analysis::PersonModel& person, const analysis::AamModel& aam,
-                         const analysis::Landmarks& neutralShape, LandmarkRetargeter& retargeter) {
+                         const analysis::Shape68& neutralShape, LandmarkRetargeter& retargeter) {
   const analysis::SimplexFanData& fan = person.manifold;
   const Eigen::Index nd = fan.directions.cols();
   Eigen::MatrixXf points = Eigen::MatrixXf::Zero(2, nd + 1);

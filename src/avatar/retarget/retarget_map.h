@@ -98,11 +98,11 @@ class RetargetMap {
                             const RetargetMapOptions& options);
   // 4. heldOutRmse_, heldOutNeutralRmse_, heldOutFaces_ (uses apply(): after 3).
   void measureHeldOut(const analysis::PersonModel& person, const analysis::AamModel& aam,
-                      const analysis::Landmarks& neutralShape, const Eigen::VectorXf& neutralPose,
+                      const analysis::Shape68& neutralShape, const Eigen::VectorXf& neutralPose,
                       LandmarkRetargeter& retargeter);
   // 5. cma_.
   void fitCma(const analysis::PersonModel& person, const analysis::AamModel& aam,
-              const analysis::Landmarks& neutralShape, LandmarkRetargeter& retargeter);
+              const analysis::Shape68& neutralShape, LandmarkRetargeter& retargeter);
 
   int channels_ = 0, regressors_ = 0, databaseSize_ = 0, heldOutFaces_ = 0;
   Eigen::VectorXf humanNeutral_;   // c_h^n (first `regressors_` components used)
@@ -119,7 +119,7 @@ class RetargetMap {
 
 // The avatar pose (weights) whose landmarks move like a person's face of AAM shape `facePx`
 // relative to the person's neutral `neutralPx` (both AAM reference-frame pixels).
-void solveAvatarPose(const analysis::Landmarks& facePx, const analysis::Landmarks& neutralPx,
+void solveAvatarPose(const analysis::Shape68& facePx, const analysis::Shape68& neutralPx,
                      LandmarkRetargeter& retargeter, std::span<float> weights);
 
 }  // namespace mimic::avatar

@@ -24,6 +24,7 @@
 #include <string>
 #include <vector>
 
+#include "analysis/landmarks/shape68.h"
 #include "avatar/model/avatar_model.h"
 #include "avatar/retarget/correspondence.h"
 #include "core/error.h"
