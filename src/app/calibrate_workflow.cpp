@@ -1,5 +1,8 @@
 #include "app/calibrate_workflow.h"
 
+#include <unistd.h>
+
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <utility>
@@ -92,6 +95,19 @@ core::Result<CalibrateResult> runCalibration(const CalibrateOptions& options,
   if (!options.noDynamics)
     calibration.onObservation = [&track](const analysis::FaceObservation& obs) {
       appendObservation(track, obs);
+    };
+  // The terminal meter, rewritten in place: only on a terminal.
+  if (isatty(STDERR_FILENO))
+    calibration.onTrackingProgress = [](int64_t done, int64_t total, double seconds, bool finished) {
+      if (total > 0) {
+        const double eta = done > 0 ? seconds / done * std::max<int64_t>(0, total - done) : 0;
+        std::fprintf(stderr, "\rcalibrate: %lld/%lld frames (ETA %.0f s)   ",
+                     static_cast<long long>(done), static_cast<long long>(total), eta);
+      } else {
+        std::fprintf(stderr, "\rcalibrate: %lld frames   ", static_cast<long long>(done));
+      }
+      if (finished) std::fprintf(stderr, "\n");
+      std::fflush(stderr);
     };
   CalibrateResult result;
   auto source = capture::VideoFileSource::open(options.video, capture::Pacing::kFast);

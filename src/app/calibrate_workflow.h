@@ -5,7 +5,7 @@
 //  2. track every frame of the video and build the model (analysis/person_model/calibration.h),
 //     keeping the landmark track for step 3;
 //  3. adapt the dynamics to the person's amplitude scales measured on that track (thesis ch. 5;
-//     avatar/motion/person_adaptation.h) and store them in the model;
+//     avatar/learning/person_adaptation.h) and store them in the model;
 //  4. name the directions: the EMFACS emotion of the default head's pose at each direction,
 //     else the landmark geometry's suggestion (issue 11 item 6);
 //  5. write the model, and the report when asked.

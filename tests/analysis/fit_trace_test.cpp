@@ -42,7 +42,7 @@ TEST(FitTrace, DecodesEveryFieldKeepingTheWrittenLandmarksInDouble) {
   EXPECT_FLOAT_EQ(rec->fit.headPose.pitchDeg, -2.f);
   ASSERT_EQ(rec->fit.appearance.size(), 2);
   EXPECT_EQ(rec->landmarks[0].x(), 10.1);  // the double 10.1, not the float 10.1f widened
-  EXPECT_EQ(rec->fit.landmarksPx[0].x, 10.1f);
+  EXPECT_EQ(rec->fit.landmarksPx[0].x(), static_cast<double>(10.1f));  // a float, as the analysis has it
   EXPECT_EQ(rec->landmarks[67].y(), 67.0);
 }
 

@@ -15,6 +15,16 @@ using testing::defaultHead;
 using testing::shippedDynamics;
 using testing::smileOf;
 
+// The rest pose, then a second of the head turned 25 degrees.
+void turnHead(AvatarDriver& d, analysis::FaceFit face) {
+  d.observe(face);
+  face.headPose.yawDeg = 25;
+  for (int i = 0; i < 25; ++i) {
+    d.observe(face);
+    d.step(0.04);
+  }
+}
+
 TEST(AvatarDriver, WithoutAPersonModelOnlyTheLandmarkDriveExists) {
   auto d = AvatarDriver::create(defaultHead(), shippedDynamics(), 5);
   ASSERT_TRUE(d);
@@ -74,13 +84,7 @@ TEST(AvatarDriver, ALostFaceTurnsTheHeadBackStraightAhead) {
   ASSERT_TRUE(d);
   ExpressionSolver solver = testing::defaultHeadSolver();
   const std::vector<float> zero(solver.solveChannels(), 0.0f);
-  analysis::FaceFit face = testing::headFace(solver, zero);
-  d->observe(face);  // the rest pose
-  face.headPose.yawDeg = 25;
-  for (int i = 0; i < 25; ++i) {
-    d->observe(face);
-    d->step(0.04);
-  }
+  turnHead(*d, testing::headFace(solver, zero));
   ASSERT_GT(d->head().yawDeg, 20);
   analysis::FaceFit lost;
   lost.status = analysis::FitStatus::kLost;
@@ -103,12 +107,7 @@ TEST(AvatarDriver, AnEmotionMorphAvatarsHeadFollowsTheFace) {
   EXPECT_FALSE(d->supports(DriveMode::kLandmarks));
   analysis::FaceFit face;
   face.status = analysis::FitStatus::kOk;
-  d->observe(face);  // the rest pose
-  face.headPose.yawDeg = 25;
-  for (int i = 0; i < 25; ++i) {
-    d->observe(face);
-    d->step(0.04);
-  }
+  turnHead(*d, face);
   EXPECT_GT(d->head().yawDeg, 20);
 }
 

@@ -16,6 +16,7 @@
 
 #include "avatar/model/gltf_loader.h"
 #include "avatar/model/landmark_file.h"
+#include "avatar_files.h"
 #include "core/atomic_file.h"
 
 namespace mimic::avatar {
@@ -37,14 +38,7 @@ const AvatarModel& loaded(const std::string& file) {
   return cache[file];
 }
 
-// A copy of an avatar in a fresh folder of its own (sidecars are looked for beside it).
-std::string copyAvatar(const std::string& from, const std::string& dir, const std::string& name) {
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  const std::string to = dir + "/" + name;
-  fs::copy_file(from, to);
-  return to;
-}
+using mimic::testing::copyAvatar;
 
 std::vector<VertexRef> handLandmarks(uint32_t first = 100) {
   std::vector<VertexRef> v;

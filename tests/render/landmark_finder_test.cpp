@@ -32,6 +32,7 @@
 
 #include "avatar/model/gltf_loader.h"
 #include "avatar/model/landmark_file.h"
+#include "../avatar/avatar_files.h"
 #include "avatar/retarget/correspondence.h"
 #include "render_test_support.h"
 
@@ -151,14 +152,7 @@ TEST_F(LandmarkFinder, RobotHasNoHumanFaceAClearMessageAndTheModelKeepsNoLandmar
   EXPECT_TRUE(robot.landmarks.empty());
 }
 
-// A copy of an avatar in a fresh folder of its own (sidecars are looked for beside it).
-std::string copyAvatar(const std::string& from, const std::string& dir, const std::string& name) {
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  const std::string to = dir + "/" + name;
-  fs::copy_file(from, to);
-  return to;
-}
+using mimic::testing::copyAvatar;
 
 std::vector<avatar::VertexRef> handLandmarks() {
   std::vector<avatar::VertexRef> v;

@@ -39,7 +39,7 @@ struct FitTraceOptions {
 struct FitTraceRecord {
   FaceFit fit;        // everything the line holds (landmarksPx rounded to float)
   bool hasSeq = false;
-  std::array<Eigen::Vector2d, kNumLandmarks> landmarks;  // as written; zero unless ok
+  Shape68 landmarks;  // as written; zero unless ok
 };
 
 // What is wrong with a line. `index` is the landmark or appearance value concerned, `count` the

@@ -34,18 +34,6 @@ float quantile(std::vector<float> v, float q) {
   return v[k];
 }
 
-void printProgress(int64_t done, int64_t total, Clock::time_point t0) {
-  const double elapsed = secondsSince(t0);
-  if (total > 0) {
-    const double eta = done > 0 ? elapsed / done * std::max<int64_t>(0, total - done) : 0;
-    std::fprintf(stderr, "\rcalibrate: %lld/%lld frames (ETA %.0f s)   ",
-                 static_cast<long long>(done), static_cast<long long>(total), eta);
-  } else {
-    std::fprintf(stderr, "\rcalibrate: %lld frames   ", static_cast<long long>(done));
-  }
-  std::fflush(stderr);
-}
-
 }  // namespace
 
 core::Result<std::vector<CalibrationSample>> collectCalibrationSamples(
@@ -65,7 +53,7 @@ core::Result<std::vector<CalibrationSample>> collectCalibrationSamples(
                  ? static_cast<int>((expected + options.maxCorpusFrames - 1) /
                                     options.maxCorpusFrames)
                  : 1;
-  const bool showProgress = options.progress && isatty(STDERR_FILENO);
+  const bool showProgress = options.progress && options.onTrackingProgress;
 
   std::vector<CalibrationSample> samples;
   int usable = 0;
@@ -81,7 +69,7 @@ core::Result<std::vector<CalibrationSample>> collectCalibrationSamples(
     const FaceObservation obs = (*tracker)->track(frame.bgr, frame.seq, frame.timestampUs);
     if (options.onObservation) options.onObservation(obs);
     if (showProgress && secondsSince(lastPrint) > 0.25) {
-      printProgress(stats.framesRead, expected, t0);
+      options.onTrackingProgress(stats.framesRead, expected, secondsSince(t0), false);
       lastPrint = Clock::now();
     }
     if (obs.status != TrackStatus::kOk) continue;
@@ -106,10 +94,8 @@ core::Result<std::vector<CalibrationSample>> collectCalibrationSamples(
     samples.push_back(std::move(s));
   }
   stats.trackSeconds = secondsSince(t0);
-  if (showProgress) {
-    printProgress(stats.framesRead, stats.framesRead, t0);
-    std::fprintf(stderr, "\n");
-  }
+  if (showProgress)
+    options.onTrackingProgress(stats.framesRead, stats.framesRead, stats.trackSeconds, true);
   return samples;
 }
 

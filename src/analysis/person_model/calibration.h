@@ -75,7 +75,12 @@ struct CalibrationOptions {
   float minGate = 0.4f;
   AamOptions aam;
   DominantDirectionOptions directions;
-  bool progress = true;          // "\rcalibrate: n/N frames (ETA s)" to stderr when a tty
+  bool progress = true;          // the notes below and onTrackingProgress
+  // Called about every 0.25 s while the video is tracked, and once at the end (finished), with
+  // the frames read, the frames expected (-1 when unknown) and the seconds since tracking began:
+  // `mimic calibrate` draws its terminal meter from it (app/calibrate_workflow.cpp).
+  std::function<void(int64_t done, int64_t total, double seconds, bool finished)>
+      onTrackingProgress;
   // Called with every frame's tracking result, in order (lost frames too): lets the caller keep
   // the landmark track (calibrate adapts the motion dynamics to it) without a second pass.
   std::function<void(const FaceObservation&)> onObservation;

@@ -66,7 +66,7 @@ struct PersonModel {
   Eigen::Vector2f poseMean = Eigen::Vector2f::Zero();
   // The person's motion dynamics (thesis ch. 5): a "mimic-dynamics" JSON document (see
   // avatar/motion/dynamics_params.h), the shipped defaults adapted to this person's amplitude
-  // scales by `mimic calibrate` (avatar/motion/person_adaptation.h). Kept as text so that the
+  // scales by `mimic calibrate` (avatar/learning/person_adaptation.h). Kept as text so that the
   // analysis module does not depend on the avatar module; empty = none (the defaults are used).
   std::string motionDynamics;
   // The 2.5D AAM (issue 10, thesis 6.2): the person's 3D shape model (fitting/nonrigid_sfm.h),
