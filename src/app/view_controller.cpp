@@ -75,7 +75,7 @@ void ViewController::handle(const render::InputEvent& e) {
           emitFollow();
           break;
         case 'n': noise_ = !noise_; emit(ViewCommand::Kind::kNoise, noise_); break;
-        case 'd': ++driveSwitches_; emit(ViewCommand::Kind::kSwitchDrive, true); break;
+        case 'd': emit(ViewCommand::Kind::kSwitchDrive, true); break;
         case 'r':
           if (point_ != cv::Point2f(0, 0)) {
             point_ = {0, 0};

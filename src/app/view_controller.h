@@ -54,8 +54,6 @@ class ViewController {
   ControlMode mode() const { return mode_; }
   bool trackerEnabled() const { return tracker_; }
   bool noiseEnabled() const { return noise_; }
-  // How many times `d` (switch the drive: mimic <-> retarget) was pressed.
-  int driveSwitches() const { return driveSwitches_; }
   bool dragging() const { return dragging_; }
   cv::Point2f controlPoint() const { return point_; }  // disk coordinates
   // Incremented whenever the control point changes (to redraw the face inset only then).
@@ -78,7 +76,6 @@ class ViewController {
   bool tracker_ = true, noise_ = true, dragging_ = false;
   cv::Point2f point_{0, 0};
   int revision_ = 0;
-  int driveSwitches_ = 0;
   std::vector<ViewCommand> commands_;
 };
 

@@ -14,6 +14,7 @@
 #include "analysis/manifold/reduced_database.h"
 #include "analysis/person_model/expression_reader.h"
 #include "avatar/drive/expression_solver.h"
+#include "avatar/drive/marker_motion.h"
 #include "avatar/model/default_head.h"
 #include "avatar/motion/dynamics_params.h"
 
@@ -45,6 +46,11 @@ inline const analysis::ExpressionReader& syntheticReader() {
     return std::move(*r);
   }();
   return reader;
+}
+
+// The animated markers on the shipped dynamics, as AvatarDriver makes them.
+inline MarkerMotion shippedMarkerMotion(uint64_t seed) {
+  return MarkerMotion(*MotionModels::create(shippedDynamics(), seed), shippedDynamics().neutral);
 }
 
 inline ExpressionSolver defaultHeadSolver() {

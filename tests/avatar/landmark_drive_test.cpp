@@ -21,8 +21,7 @@ class LandmarkDriveTest : public ::testing::Test {
  protected:
   LandmarkDriveTest()
       : solver_(testing::defaultHeadSolver()),
-        motion_(*MotionModels::create(testing::shippedDynamics(), 3),
-                testing::shippedDynamics().neutral),
+        motion_(testing::shippedMarkerMotion(3)),
         weights_(defaultHead().channels.size(), 0.0f),
         smile_(solver_.solveChannels(), 0.0f) {
     for (const char* c : {"mouthSmileLeft", "mouthSmileRight"})

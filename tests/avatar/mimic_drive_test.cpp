@@ -21,8 +21,7 @@ class MimicDriveTest : public ::testing::Test {
  protected:
   MimicDriveTest()
       : solver_(testing::defaultHeadSolver()),
-        motion_(*MotionModels::create(testing::shippedDynamics(), 3),
-                testing::shippedDynamics().neutral),
+        motion_(testing::shippedMarkerMotion(3)),
         weights_(testing::defaultHead().channels.size(), 0.0f) {
     const analysis::ExpressionReader& reader = testing::syntheticReader();
     auto map = RetargetMap::build(reader.model(), reader.aam(), solver_.retargeter());
