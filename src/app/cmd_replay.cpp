@@ -53,6 +53,13 @@ void addRunOptions(CLI::App* cmd, RunOptions& o, bool personRequired) {
                   "models) or retarget (the appearance through the map A, frame by frame); `d` "
                   "switches in the window. Without --person the avatar follows the landmarks")
       ->check(CLI::IsMember({"mimic", "retarget"}));
+  cmd->add_option("--vmc", o.outputs.vmc,
+                  "Send the avatar's pose over the VMC protocol (OSC over UDP) to HOST:PORT "
+                  "(port default 39539: VSeeFace, Warudo, VMagicMirror, VNyan): the 52 ARKit "
+                  "weights, VRM presets and the head, one bundle per displayed frame");
+  cmd->add_option("--export-csv", o.outputs.csvPath,
+                  "Write the avatar's ARKit weights and head rotation as a Live Link Face CSV "
+                  "(one row per displayed frame, written as it goes)");
   cmd->add_option("--report-every", o.reportEveryS,
                   "Every this many seconds, log the last window's latency and frame-time "
                   "percentiles and the resident memory (default: never; 60 with replay --loop)")
@@ -163,6 +170,7 @@ void run(const char* mode, capture::FrameSource& source, const core::Config& con
   options.readLayout = readLayout;
   options.viewSize = {o.viewSize.at(0), o.viewSize.at(1)};
   options.avatar = o.avatar;
+  options.outputs = o.outputs;
   options.live = live;
   options.headless = o.headless;
   options.outPath = o.out;

@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <spdlog/spdlog.h>
 
+#include "app/outputs/sinks.h"
 #include "app/person_dynamics.h"
 #include "core/clock.h"
 #include "render/gl/landmark_finder.h"
@@ -31,8 +32,21 @@ core::Result<void> MainThread::open() {
     rig_.emplace(std::move(*rig));
     if (trace_) trace_->setAvatarChannels(rig_->channelNames);
   }
+  if (rig_ && options_.outputs.any()) {
+    auto sinks = makeSinks(options_.outputs, rig_->model, reader_);
+    if (!sinks) return std::unexpected(sinks.error());
+    sinks_ = std::move(*sinks);
+    arkit_.emplace(rig_->model.channels);
+    if (const auto& missing = arkit_->missing(); !missing.empty())
+      spdlog::warn("outputs: the avatar has no morph for {} of the 52 ARKit blendshapes (sent as "
+                   "0{}{})",
+                   missing.size(), missing.size() < 52 ? ", e.g. " : "",
+                   missing.size() < 52 ? missing.front() : "");
+  }
   if (options_.draw) {
-    auto created = Presenter::create(options_.view, reader_, rig_ ? &rig_->model : nullptr);
+    // The read layout draws no avatar (a rig it has only feeds the sinks).
+    const bool drawAvatar = rig_ && options_.view.layout != render::ViewLayout::kRead;
+    auto created = Presenter::create(options_.view, reader_, drawAvatar ? &rig_->model : nullptr);
     if (!created) return std::unexpected(created.error());
     presenter_ = std::move(*created);
   }
@@ -85,6 +99,19 @@ core::Result<void> MainThread::frame(AnalysedFrame& item, double fps, int64_t& d
         !shown)
       return shown;
   }
+  if (pose && !sinks_.empty()) {
+    SinkFrame out;
+    out.seq = item.frame->seq;
+    out.timestampUs = item.frame->timestampUs;
+    out.pose = pose;
+    out.arkit = arkit_->fill(*pose);
+    if (reader_) {
+      out.reading = &item.reading;
+      if (item.reading.valid) out.label = reader_->label(item.reading.nearestDirection);
+    }
+    for (const auto& sink : sinks_)
+      if (auto sent = sink->write(out); !sent) return sent;
+  }
   displayedUs = core::monotonicNowUs();
   item.timings.set("render", displayedUs - t0);
   // A camera's stamp is on the monotonic clock; a file's media time is not: its frames count
@@ -105,6 +132,15 @@ core::Result<void> MainThread::frame(AnalysedFrame& item, double fps, int64_t& d
     }
   }
   return {};
+}
+
+core::Result<void> MainThread::finish() {
+  core::Result<void> result;
+  for (const auto& sink : sinks_)
+    if (auto done = sink->finish(); !done && result) result = std::unexpected(done.error());
+  if (presenter_)
+    if (auto done = presenter_->finish(); !done && result) result = std::unexpected(done.error());
+  return result;
 }
 
 core::Result<void> MainThread::idle(int64_t nowUs) {

@@ -1,10 +1,12 @@
 // The main thread's stages for one run (app/pipeline.h draws the whole pipeline):
 //
 //   AnalysedFrame (FaceFit + reading) --> AvatarDriver::stepTo --> AvatarPose --+--> Presenter (draw)
-//                  \                                                           \--> TraceWriter (data)
-//                   \-------------------------------------------------------------^
+//                  \                                                           +--> output sinks (VMC, CSV)
+//                   \                                                          \--> TraceWriter (data)
+//                    \-------------------------------------------------------------^
 // The main thread owns the avatar rig (avatar/drive/avatar_rig.h: the model and its driver) and
-// hands the pose it steps to, as a value, to the presenter and to the trace writer; nobody
+// hands the pose it steps to, as a value, to the presenter, the output sinks (app/outputs/) and
+// the trace writer; nobody
 // reaches into another stage for its state. The window's controls reach the stages as commands
 // (ViewController::takeCommands) applied here: switch the drive, follow the dragged point or the
 // face, noise on/off, and the tracker on/off (an atomic the analysis thread reads).
@@ -21,6 +23,9 @@
 
 #include "analysis/fitting/face_fit.h"
 #include "analysis/person_model/expression_reader.h"
+#include "app/outputs/arkit_frame.h"
+#include "app/outputs/output_options.h"
+#include "app/outputs/pose_sink.h"
 #include "app/presenter.h"
 #include "app/trace_writer.h"
 #include "avatar/drive/avatar_rig.h"
@@ -44,9 +49,11 @@ struct AnalysedFrame {
 struct MainThreadOptions {
   PresenterOptions view;      // layout, size, window, outputs
   bool draw = false;          // a presenter (window or video); false: a trace-only run
-  bool avatar = false;        // drive an avatar (the imitate layout, with a view or a trace)
+  bool avatar = false;        // drive an avatar (the imitate layout, with a view or a trace;
+                              // any layout with an output sink, which sends its pose)
   avatar::AvatarSpec spec;    // which avatar, landmarks, dynamics, seed, drive
   bool live = false;          // latency from the capture stamp (else from the arrival)
+  OutputOptions outputs;      // --vmc, --export-csv: sinks of the pose stream (app/outputs/)
 };
 
 class MainThread {
@@ -56,7 +63,8 @@ class MainThread {
              TraceWriter* trace, std::atomic<bool>& trackerEnabled)
       : options_(options), reader_(reader), trace_(trace), trackerEnabled_(trackerEnabled) {}
 
-  // Builds the avatar rig (its notes logged) and opens the presenter. Fails as they do.
+  // Builds the avatar rig (its notes logged), the output sinks and the presenter. Fails as
+  // they do.
   core::Result<void> open();
   // One analysed frame: commands, avatar, presenter, trace. Returns the displayed time
   // (monotonic) and its latency through `displayedUs`/`latencyUs`.
@@ -65,7 +73,8 @@ class MainThread {
   // No analysis result: in a window, steps the avatar to now and redraws its panel (display rate).
   core::Result<void> idle(int64_t nowUs);
   bool closeRequested() { return presenter_ && presenter_->closeRequested(); }
-  core::Result<void> finish() { return presenter_ ? presenter_->finish() : core::Result<void>{}; }
+  // Completes the sinks and the presenter's outputs; the first error is returned.
+  core::Result<void> finish();
 
   // For tests: the presenter (to inject events and look at the view; null without one) and the
   // pose last handed to it and the trace (null before the first frame or without an avatar).
@@ -81,6 +90,8 @@ class MainThread {
   std::atomic<bool>& trackerEnabled_;
   std::optional<avatar::AvatarRig> rig_;
   std::unique_ptr<Presenter> presenter_;
+  std::vector<std::unique_ptr<PoseSink>> sinks_;
+  std::optional<ArkitFrame> arkit_;  // the pose's ARKit weights, for the sinks
   std::vector<ViewCommand> commands_;
   const avatar::AvatarPose* lastPose_ = nullptr;
   std::optional<cv::Point2f> follow_;  // the dragged point the avatar follows, else the face

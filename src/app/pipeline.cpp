@@ -146,8 +146,9 @@ MainThreadOptions mainThreadOptions(capture::FrameSource& source, const core::Co
   view.source = source.describe();
   m.draw = !options.headless || !options.outPath.empty();
   // Headless with only a trace, the avatar is still driven (the trace's "avatar").
-  m.avatar = !options.readLayout && (m.draw || trace);
+  m.avatar = (!options.readLayout && (m.draw || trace)) || options.outputs.any();
   m.spec = options.avatar;
+  m.outputs = options.outputs;
   m.live = options.live;
   return m;
 }

@@ -23,6 +23,7 @@
 
 #include "analysis/fitting/fit_tracker.h"
 #include "analysis/person_model/expression_reader.h"
+#include "app/outputs/output_options.h"
 #include "app/recorded_analysis.h"
 #include "app/run_stats.h"
 #include "avatar/drive/avatar_spec.h"
@@ -45,6 +46,7 @@ struct PipelineOptions {
   bool readLayout = false;    // camera + large disk (mimic read) instead of camera + avatar
   cv::Size viewSize{1280, 720};
   avatar::AvatarSpec avatar;  // as the CLI parsed it (avatar/drive/avatar_spec.h)
+  OutputOptions outputs;      // --vmc, --export-csv (app/outputs/): the pose stream sent on
   // Recording (mimic record): called on the capture thread with every captured frame before it
   // enters the analysis mailbox, so it sees the frames live mode drops; an error stops the run
   // and is returned after the outputs are completed.

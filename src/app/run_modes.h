@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "app/command.h"
+#include "app/outputs/output_options.h"
 #include "app/recorded_analysis.h"
 #include "avatar/drive/avatar_spec.h"
 #include "capture/frame.h"
@@ -28,6 +29,7 @@ struct RunOptions {
   int64_t maxFrames = -1;
   std::string person;
   avatar::AvatarSpec avatar;  // --avatar, --avatar-landmarks, --dynamics, --seed, --drive
+  OutputOptions outputs;      // --vmc, --export-csv
   std::vector<int> viewSize{1280, 720};
   std::string tracker;  // "", "aam", "dlib"
   int loop = 1;               // replay: play the recording this many times (soak runs)

@@ -1,0 +1,23 @@
+#include "app/outputs/sinks.h"
+
+#include "app/outputs/csv_sink.h"
+
+namespace mimic::app {
+
+core::Result<std::vector<std::unique_ptr<PoseSink>>> makeSinks(
+    const OutputOptions& options, const avatar::AvatarModel& avatar,
+    const analysis::ExpressionReader* reader) {
+  (void)avatar;
+  (void)reader;
+  std::vector<std::unique_ptr<PoseSink>> sinks;
+  if (!options.vmc.empty())
+    return std::unexpected(core::Error{"--vmc: the VMC sink is not built yet"});
+  if (!options.csvPath.empty()) {
+    auto csv = CsvSink::open(options.csvPath);
+    if (!csv) return std::unexpected(csv.error());
+    sinks.push_back(std::move(*csv));
+  }
+  return sinks;
+}
+
+}  // namespace mimic::app
