@@ -41,11 +41,12 @@ std::string liveLinkFaceHeader() {
 
 std::string liveLinkFaceTimecode(int64_t us) {
   if (us < 0) us = 0;
-  const int64_t totalSeconds = us / 1000000;
-  const int64_t withinUs = us % 1000000;
-  const int64_t frameUs = withinUs * kFps;  // in units of 1e-6 frames
-  const int64_t frame = frameUs / 1000000;
-  const int64_t milli = (frameUs % 1000000) / 1000;  // thousandths of a frame
+  // Thousandths of a frame since 0, rounded to the nearest (a carry moves into the frame and the
+  // second): the timecode is within half a thousandth of a frame (8.3 us) of the time.
+  const int64_t perSecond = kFps * 1000;
+  const int64_t thousandths = (us * perSecond + 500000) / 1000000;
+  const int64_t totalSeconds = thousandths / perSecond;
+  const int64_t frame = thousandths % perSecond / 1000, milli = thousandths % 1000;
   char buf[48];
   std::snprintf(buf, sizeof buf, "%02lld:%02lld:%02lld:%02lld.%03lld",
                 static_cast<long long>(totalSeconds / 3600),

@@ -8,7 +8,7 @@
 // the 52 blendshapes in Live Link Face's order (kLiveLinkFaceColumns; not ARKit's alphabetical
 // one), BlendShapeCount 61 (52 + head + eyes), one row per displayed frame. Timecode: the
 // frame's timestamp as HH:MM:SS:FF.mmm at 60 frames per second (Live Link Face's rate): FF the
-// frame within the second, .mmm the fraction of that frame, so the time reads back to 17 us.
+// frame within the second, .mmm the fraction of that frame, so the time reads back to 9 us.
 // Head yaw, pitch and roll: the pose's head rotation in radians (Live Link Face's unit), mimic's
 // signs (avatar_pose.h). Eye rotations: 0 (mimic does not track gaze yet).
 // Written as it goes (core::AppendFile, one write(2) per row): a killed run leaves a file that
