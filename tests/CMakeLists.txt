@@ -59,7 +59,7 @@ set_tests_properties(Layout.AvatarMotionIncludesNoLearning PROPERTIES LABELS ava
 mimic_module_tests(render mimic::render GL_TESTS "^(GlTest|GlContext|DefaultHeadRender|HeadlessReplay|LandmarkFinder|AvatarCorrespondence)\\."
                    WINDOW_TESTS "^GlWindow\\.")
 mimic_module_tests(app mimic_app dlib::dlib  # dlib: tests compare with dlib run directly
-                   GL_TESTS "^(AvatarDriverTest\\.|AvatarMouthFranck\\.|RenderedHeadPoseTest\\.|ReplaySmile\\.ComposedViewShowsTheCameraLeftAndTheAvatarRight$|Replay\\.SameSeedSameVideoAndAvatarMovesWithTheFace$)"
+                   GL_TESTS "^(AvatarDriverTest\\.|AvatarDriveFranck\\.|AvatarDrive\\.EmotionMorph|AvatarMouthFranck\\.|RenderedHeadPoseTest\\.|ReplaySmile\\.ComposedViewShowsTheCameraLeftAndTheAvatarRight$|Replay\\.SameSeedSameVideoAndAvatarMovesWithTheFace$)"
                    WINDOW_TESTS "^Cli\\.WindowReplayRunsUnderADisplay$")
 # The CI skip policy of scripts/test (scripts/check-skips) on hand-written ctest logs.
 add_test(NAME Scripts.CheckSkips COMMAND bash ${CMAKE_SOURCE_DIR}/tests/scripts/check_skips_test.sh)
