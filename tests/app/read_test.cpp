@@ -3,6 +3,7 @@
 // through the same model), and the video's disk panel against the trace.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <Eigen/LU>
 #include <cmath>
 #include <filesystem>
@@ -120,9 +121,9 @@ TEST_F(ReadLaugh, TracePointsMatchTheReaderRunOnTheTracedLandmarks) {
 }
 
 TEST_F(ReadLaugh, CorpusFramesAreReadWhereCalibrationPutThem) {
-  // Calibration fitted its corpus frames (grey crops, from dlib's landmarks); read fits full
+  // Calibration fitted its corpus frames (grey crops, each from dlib's landmarks); read fits full
   // colour frames frame to frame (warm-started). Both routes must put a corpus frame at about
-  // the same place on the disk.
+  // the same place on the disk, and the pose component must be gone from the corpus.
   ASSERT_EQ(read_.exitCode, 0) << read_.err;
   auto model = analysis::loadPersonModel(kTmp + "/read_person.model");
   ASSERT_TRUE(model) << model.error().message;
@@ -130,25 +131,50 @@ TEST_F(ReadLaugh, CorpusFramesAreReadWhereCalibrationPutThem) {
   auto reader = analysis::ExpressionReader::create(
       std::make_shared<const analysis::PersonModel>(*model));
   ASSERT_TRUE(reader);
-  int checked = 0, close = 0;
-  for (int i = 0; i < model->corpus.cols(); i += 5) {
+  const int n = static_cast<int>(model->corpus.cols());
+  std::vector<double> distances;
+  for (int i = 0; i < n; ++i) {
     const int64_t seq = model->corpusSeq[i];
     ASSERT_LT(static_cast<size_t>(seq), trace_.size());
     const auto& m = trace_[seq]["manifold"];
-    if (m.is_null()) continue;
+    ASSERT_FALSE(m.is_null()) << "corpus frame " << seq << " was not tracked by read";
     const analysis::ExpressionReading r = reader->readAppearance(model->corpus.col(i));
-    const double d = std::hypot(r.point.x - m["point"][0].get<double>(),
-                                r.point.y - m["point"][1].get<double>());
-    close += d < 0.1;
-    ++checked;
+    distances.push_back(std::hypot(r.point.x - m["point"][0].get<double>(),
+                                   r.point.y - m["point"][1].get<double>()));
   }
-  EXPECT_GT(checked, 10);
-  // The routes are different fits (calibration fits each corpus frame from dlib's points, read
-  // tracks frame to frame from the previous fit), so a few frames differ by more.
-  EXPECT_GE(close, checked * 8 / 10) << close << " of " << checked << " within 0.1";
-  // --remove-pose estimated a sizeable pose component (its removal from every reading is
-  // checked by TracePointsMatchTheReaderRunOnTheTracedLandmarks).
-  EXPECT_GT(model->poseToAppearance.norm(), 0.1f);
+  ASSERT_GT(n, 100);
+  std::vector<double> sorted = distances;
+  std::sort(sorted.begin(), sorted.end());
+  const auto within = [&](double bound) {
+    return std::count_if(sorted.begin(), sorted.end(), [bound](double d) { return d < bound; });
+  };
+  // The old bound, +-0.05 on every frame, does not hold since read tracks with the fitter
+  // (commit 50a23a0): measured on this clip, 149 corpus frames, median 0.015, 112 (75 %) within
+  // 0.05, 90th percentile 0.35, max 0.99. The tail is two groups, looked at frame by frame:
+  // frames 20-30, at the disk's rim on both routes (radius ~1), where a small appearance
+  // difference crosses into the neighbouring direction's sector, far away on the disk; and
+  // frames 209-215, where read's fit residual is twice the clip's median (0.12 against 0.052).
+  // Bounds: twice the measured median, and 70 % within 0.05.
+  EXPECT_LT(sorted[sorted.size() / 2], 0.03);
+  EXPECT_GE(within(0.05), n * 7 / 10) << within(0.05) << " of " << n << " within 0.05";
+  // What --remove-pose promised: the corpus no longer varies linearly with the head pose. The
+  // pose here is read's (the tracker's fit of the same frames), not calibration's (its own fit,
+  // which the corpus was made orthogonal to), so what is left is not 0: measured 0.61 of the
+  // removed component's size (|left| 4.70, |poseToAppearance| 7.73). With the component added
+  // back (the corpus as it was before the removal, on read's poses) it is 1.26. Bound: 0.8.
+  Eigen::MatrixXf pose(2, n);
+  for (int i = 0; i < n; ++i) {
+    const auto& t = trace_[model->corpusSeq[i]];
+    ASSERT_EQ(t["status"], "ok");
+    pose.col(i) << t["pose"]["yaw"].get<float>(), t["pose"]["pitch"].get<float>();
+  }
+  pose.colwise() -= pose.rowwise().mean();
+  const Eigen::MatrixXf centred = model->corpus.colwise() - model->corpus.rowwise().mean();
+  const Eigen::Matrix2f gram = pose * pose.transpose();
+  const Eigen::MatrixXf left = centred * pose.transpose() * gram.inverse();
+  EXPECT_GT(model->poseToAppearance.norm(), 1.0f) << "a sizeable pose component was removed";
+  EXPECT_LT(left.norm(), 0.8f * model->poseToAppearance.norm())
+      << "|left| " << left.norm() << ", |poseToAppearance| " << model->poseToAppearance.norm();
 }
 
 TEST_F(ReadLaugh, VideoShowsTheLivePointWhereTheTraceSaysOnTheDisk) {
