@@ -31,10 +31,10 @@ void checkRecording(const std::string& file) {
   }
   // No filter, no lag: the unfiltered tracker is not behind dlib by a frame.
   EXPECT_LT(std::abs(j["aam"]["lag_frames"].get<double>()), 0.5);
-  // Speed is reported, not asserted (a wall-clock comparison fails where the project's code is
-  // instrumented and dlib's library is not, as under the sanitizers): the README's tracker table
-  // and `mimic_bench --benchmark_filter='AamFit|TrackFrame'` measure it.
-  for (const char* arm : {"aam", "dlib"}) EXPECT_GT(j[arm]["ms_per_frame"].get<double>(), 0) << arm;
+  // Speed is not asserted here (a unit test holds no wall-clock bound, and a CPU-time comparison
+  // fails where the project's code is instrumented and dlib's library is not, as under the
+  // sanitizers); `mimic_bench --benchmark_filter='AamFit|TrackFrame'` measures it (the README's
+  // tracker table). The report's ms_per_frame is read by people, not checked.
 }
 
 TEST(EvalTracker, SingleFaceSmileMeetsTheBars) { checkRecording("single_face_smile.mp4"); }

@@ -137,9 +137,30 @@ TEST(LatencyReplay, PacedLoopCarriesOrderedTimesAndPrintsItsPercentiles) {
     EXPECT_GE(printed, exact - 0.05) << key << r.err;
     EXPECT_LE(printed, exact + bin + 0.05) << key << r.err;
   }
-  // A window reported each second (--report-every 1; "run 0.0-0.0 min" while the clip plays in
-  // real time), then the drift between the first and last.
-  EXPECT_NE(r.out.find("] run 0.0-"), std::string::npos) << r.out;  // the log
+  // A window reported each second (--report-every 1), then the drift between the first and
+  // last. The windows together hold every displayed frame; each but the last spans at least the
+  // period (it closes on the first frame after it) and not much more (a paced frame comes every
+  // 1/fps); so a paced run of lastTs seconds of media has at least floor(lastTs) windows.
+  int windows = 0;
+  long long framesInWindows = 0;
+  std::vector<double> spans;
+  for (size_t at = r.out.find("] run "); at != std::string::npos; at = r.out.find("] run ", at + 1)) {
+    long long frames = 0;
+    double fps = 0;
+    const size_t colon = r.out.find(" min: ", at);
+    ASSERT_NE(colon, std::string::npos) << r.out;
+    ASSERT_EQ(std::sscanf(r.out.c_str() + colon, " min: %lld frames (%lf fps)", &frames, &fps), 2)
+        << r.out.substr(at, 120);
+    ++windows;
+    framesInWindows += frames;
+    spans.push_back(fps > 0 ? frames / fps : 0);
+  }
+  EXPECT_EQ(framesInWindows, 144) << r.out;
+  EXPECT_GE(windows, static_cast<int>(lastTs / 1'000'000)) << r.out;
+  for (size_t w = 0; w + 1 < spans.size(); ++w) {
+    EXPECT_GE(spans[w], 0.95) << "window " << w << "\n" << r.out;  // fps is printed to 0.1
+    EXPECT_LE(spans[w], 1.5) << "window " << w << "\n" << r.out;
+  }
   EXPECT_NE(r.err.find("replay: drift over "), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("RSS "), std::string::npos) << r.err;
 }
