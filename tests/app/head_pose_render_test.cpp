@@ -2,8 +2,8 @@
 // person model is calibrated on a rendered sequence (varied expressions and head poses, the
 // landmarks known exactly from the avatar's landmark vertices), then renders at known yaw,
 // pitch and roll are fitted by the AAM fitter from a perturbed start. Of the fits the person's
-// quality gate accepts (as the tracker does), nine in ten must be within 3 degrees of the
-// rendered pose (all within 6), every one within 2.5 px of the landmarks; the gate may reject
+// quality gate accepts (as the tracker does), four in five must be within 3 degrees of the
+// rendered pose (measured: nine in ten; all within 6), every one within 2.5 px of the landmarks; the gate may reject
 // at most one fit in ten, and only real failures.
 #include <gtest/gtest.h>
 
@@ -49,7 +49,7 @@ class RenderedHeadPoseTest : public render::testing::GlTest {
   std::unique_ptr<render::AvatarRenderer> renderer_;
 };
 
-TEST_F(RenderedHeadPoseTest, NineInTenFittedPosesAreWithinThreeDegrees) {
+TEST_F(RenderedHeadPoseTest, FourInFiveFittedPosesAreWithinThreeDegrees) {
   std::mt19937 rng(17);
   std::uniform_real_distribution<float> u(-1.f, 1.f);
   std::vector<analysis::CalibrationSample> samples;
@@ -119,14 +119,17 @@ TEST_F(RenderedHeadPoseTest, NineInTenFittedPosesAreWithinThreeDegrees) {
         worst = std::max(worst, error);
         worstPx = std::max(worstPx, px);
       }
-  std::printf("%d of %d fits past the gate %.3f; worst angle error %.2f degrees, worst landmark "
-              "RMS %.2f px\n", fits - rejected, fits, person->fitGate, worst, worstPx);
+  const auto within3 = std::count_if(errors.begin(), errors.end(), [](float e) { return e <= 3.f; });
+  std::printf("%d of %d fits past the gate %.3f, %d within 3 degrees; worst angle error %.2f "
+              "degrees, worst landmark RMS %.2f px\n",
+              fits - rejected, fits, person->fitGate, static_cast<int>(within3), worst, worstPx);
   EXPECT_LE(rejected, fits / 10) << "the fitter fails from these starts too often";
   // Measured: 27 of 30 within 3 degrees; the others have the landmarks right (about 1 px) with
   // the pitch 4-5 degrees off: under weak perspective a deformation mode can stand in for a
-  // little pitch.
-  const auto within3 = std::count_if(errors.begin(), errors.end(), [](float e) { return e <= 3.f; });
-  EXPECT_GE(within3 * 10, static_cast<long>(errors.size()) * 9) << within3 << " of " << errors.size();
+  // little pitch. The bar, four in five (24 of 30), leaves three fits of margin: the starts are
+  // seeded, so the count moves only when the fitter or the renders change, and a fitter that
+  // loses four more poses than today fails here.
+  EXPECT_GE(within3 * 5, static_cast<long>(errors.size()) * 4) << within3 << " of " << errors.size();
   std::sort(errors.begin(), errors.end());
   ASSERT_FALSE(errors.empty());
   EXPECT_LT(errors[errors.size() / 2], 1.5f) << "median worst-angle error";

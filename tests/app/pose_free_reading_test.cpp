@@ -98,8 +98,11 @@ TEST(PoseFreeReading, FollowsTheHeadPoseLessThanTheDlibProjectionAndKeepsSadFrom
                 k == 0 ? "2.5D AAM, pose-free" : "dlib landmarks, 2D AAM", sad, joy,
                 poseR2(frames[k], pose, 0, 471), sectorGapDeg(frames[k]));
   }
-  EXPECT_LT(within[0], within[1]) << "the pose-free reading follows the head pose less";
-  EXPECT_GT(sectorGapDeg(frames[0]), 90.0);
+  // Measured: mean R^2 0.49 pose-free against 0.74 for the dlib projection (sad 0.33 / 0.77,
+  // joyful 0.65 / 0.71), a ratio of 0.67. The bar, a ratio below 0.85, leaves a margin of 0.18;
+  // "less" alone (ratio < 1) would pass a pose-free reading that had lost most of its advantage.
+  EXPECT_LT(within[0], 0.85 * within[1]) << "the pose-free reading follows the head pose less";
+  EXPECT_GT(sectorGapDeg(frames[0]), 90.0);  // measured 170 degrees
 }
 
 }  // namespace
