@@ -150,8 +150,10 @@ TEST_F(FakeCamera, AMissingRequestedFormatNamesWhatIsOffered) {
   expectReleased();
 }
 
-// "Lose nothing": every gap in the sequence is a frame the driver itself dropped because the
-// test held every buffer (counted by the shim; normally none), never one lost by V4l2Source.
+// "Lose nothing": every buffer V4l2Source dequeued went back to the driver (the shim counts the
+// requeues: a buffer the source kept would starve the driver, and its frames would pass below for
+// driver drops), and every gap in the sequence is a frame the driver itself dropped because no
+// buffer was queued (counted by the shim: ticks after the test stopped reading).
 TEST_F(FakeCamera, EagainSpikesLoseNoFrame) {
   setVar("EAGAIN_EVERY", "2");
   setVar("EAGAIN_BURST", "5");
@@ -164,6 +166,7 @@ TEST_F(FakeCamera, EagainSpikesLoseNoFrame) {
     ASSERT_EQ(frames.size(), 30u);
     expectRecordingFrames(frames, 3.0);
     EXPECT_LE(int64_t(missing(frames).size()), s.framesDropped);
+    EXPECT_EQ(s.requeues, s.dqbufs) << "every dequeued buffer was queued again";
   }
   expectReleased();
 }
@@ -180,6 +183,7 @@ TEST_F(FakeCamera, IrregularAndSlowFramesKeepTheStream) {
     ASSERT_EQ(frames.size(), 24u);
     expectRecordingFrames(frames, 3.0);
     EXPECT_LE(int64_t(missing(frames).size()), s.framesDropped);
+    EXPECT_EQ(s.requeues, s.dqbufs) << "every dequeued buffer was queued again";
     int64_t longestGapUs = 0, shortestGapUs = INT64_MAX;
     for (size_t i = 1; i < frames.size(); ++i) {
       const int64_t gap = frames[i].timestampUs - frames[i - 1].timestampUs;
@@ -224,6 +228,7 @@ TEST_F(FakeCamera, CorruptBuffersAreSkippedAndReported) {
     for (const Frame& f : frames) EXPECT_NE((f.seq + 1) % 4, 0) << "flagged frame " << f.seq;
     EXPECT_EQ(flagged, (frames.back().seq + 1) / 4) << "every flagged frame skipped";
     EXPECT_LE(other, s.framesDropped);
+    EXPECT_EQ(s.requeues, s.dqbufs) << "every dequeued buffer, flagged ones too, was queued again";
   }
   EXPECT_NE(log_.str().find("/dev/video-mimic-fake: skipped a frame (the driver flagged the "
                             "buffer as corrupt); 1 skipped so far"),

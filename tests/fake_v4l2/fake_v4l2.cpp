@@ -110,6 +110,7 @@ int64_t nowUs() {
 struct Buffer {
   size_t offset = 0;
   bool queued = false;  // owned by the driver (queued or done)
+  bool dequeued = false;  // handed to the caller by DQBUF and not queued again yet
   v4l2_buffer meta{};
 };
 
@@ -288,7 +289,11 @@ void stopStreaming(Device& d, std::unique_lock<ShimMutex>& lock) {
   d.streaming = false;
   d.incoming.clear();
   d.done.clear();
-  for (Buffer& b : d.buffers) b.queued = false, b.meta.flags = V4L2_BUF_FLAG_MAPPED;
+  for (Buffer& b : d.buffers) {
+    if (b.dequeued) ++gStats.heldAtStreamoff;
+    b.queued = b.dequeued = false;
+    b.meta.flags = V4L2_BUF_FLAG_MAPPED;
+  }
   char drain[256];
   while (::read(d.fd, drain, sizeof drain) > 0) {
   }
@@ -450,6 +455,8 @@ int fakeIoctl(Device& d, unsigned long request, void* arg, std::unique_lock<Shim
       Buffer& mine = d.buffers[b.index];
       if (request == VIDIOC_QBUF) {
         if (mine.queued) return fail(EINVAL);
+        if (mine.dequeued) ++gStats.requeues;
+        mine.dequeued = false;
         mine.queued = true;
         mine.meta.flags = V4L2_BUF_FLAG_MAPPED | V4L2_BUF_FLAG_QUEUED;
         d.incoming.push_back(b.index);
@@ -472,6 +479,7 @@ int fakeIoctl(Device& d, unsigned long request, void* arg, std::unique_lock<Shim
       Buffer& mine = d.buffers[d.done.front()];
       d.done.pop_front();
       mine.queued = false;
+      mine.dequeued = true;
       b = mine.meta;
       ++gStats.dqbufs;
       return 0;

@@ -13,6 +13,8 @@ struct MimicFakeV4l2Stats {
   int64_t closes;
   int64_t streamons;
   int64_t qbufs, dqbufs;
+  int64_t requeues;         // QBUFs of a buffer the caller had dequeued (not the first queueing)
+  int64_t heldAtStreamoff;  // buffers dequeued and never queued again when streaming stopped
   int64_t eagains;          // DQBUF calls answered EAGAIN
   int64_t spuriousWakeups;  // wake-ups written without a buffer (MIMIC_FAKE_V4L2_EAGAIN_EVERY)
   int64_t framesFilled;     // buffers filled by the producer
