@@ -199,19 +199,22 @@ core::Result<void> mjpegToBgr(const uint8_t* data, size_t bytes, cv::Mat& out) {
   return {};
 }
 
-cv::Mat& BgrPool::acquire() {
-  for (cv::Mat& image : images_) {
-    // refcount == 1: only the pool holds it. Consumers drop their references from other
-    // threads with atomic decrements, hence the acquire load.
-    if (image.u == nullptr || __atomic_load_n(&image.u->refcount, __ATOMIC_ACQUIRE) == 1) {
-      return image;
-    }
+BgrPool::Slot& BgrPool::acquire() {
+  for (const std::unique_ptr<Slot>& slot : slots_) {
+    // No lease left (the acquire load orders this after every holder's release), and no stray
+    // cv::Mat copy of the pixels either (read only then: the holders' decrements of OpenCV's
+    // count happened before their leases went).
+    if (slot->count->holders.load(std::memory_order_acquire) != 0) continue;
+    const cv::Mat& image = slot->image;
+    if (image.u == nullptr || __atomic_load_n(&image.u->refcount, __ATOMIC_ACQUIRE) == 1)
+      return *slot;
   }
-  if (images_.size() < capacity_) {
-    images_.emplace_back();
-    return images_.back();
+  if (slots_.size() < capacity_) {
+    slots_.push_back(std::make_unique<Slot>());
+    slots_.back()->count = std::make_shared<PixelLease::Count>();
+    return *slots_.back();
   }
-  overflow_ = cv::Mat();
+  overflow_.image = cv::Mat();
   return overflow_;
 }
 

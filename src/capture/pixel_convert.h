@@ -25,8 +25,11 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <opencv2/core/mat.hpp>
 #include <vector>
+
+#include "capture/pixel_lease.h"
 
 #include "core/error.h"
 
@@ -63,26 +66,36 @@ bool jpegHasHuffmanTables(const uint8_t* data, size_t bytes);
 // The default Huffman tables of T.81 Annex K.3 as one complete DHT segment (FF C4 ...).
 const std::vector<uint8_t>& defaultDhtSegment();
 
-// Recycles BGR images: acquire() returns an image no frame refers to any more, so a source
-// can decode into it and hand out shallow copies (Frame::bgr) without a per-frame allocation.
-// An image is free again once every cv::Mat sharing its pixels is gone (OpenCV refcount).
+// Recycles BGR images: acquire() returns a slot whose image no frame holds any more, so a source
+// can decode into it and hand out shallow copies (Frame::bgr, with the slot's lease in
+// Frame::lease) without a per-frame allocation. An image is free again once every lease on it
+// is gone (pixel_lease.h: an order ThreadSanitizer sees) and, as a safety net for a cv::Mat
+// kept beyond its frame, only the pool still refers to its pixels (OpenCV's count, read only
+// after the leases are gone).
 // The pool grows up to `capacity` images; when all are still held downstream, acquire()
-// returns a fresh, unpooled image (correct, just allocating).
+// returns a fresh, unpooled image with an empty lease (correct, just allocating).
 class BgrPool {
  public:
-  explicit BgrPool(size_t capacity = 16) : capacity_(capacity) { images_.reserve(capacity); }
+  struct Slot {
+    cv::Mat image;
+    // A hold on the image for a frame that shares its pixels (empty for an unpooled image).
+    PixelLease lease() const { return count ? PixelLease(count) : PixelLease(); }
+    std::shared_ptr<PixelLease::Count> count;  // null for the overflow slot
+  };
 
-  // An image only the pool references (possibly empty, possibly of another size): write
-  // into it with create()-respecting code (cvtColor, imdecode, copyTo), then copy the header.
-  // The reference stays valid for the pool's lifetime (pooled images never move).
-  cv::Mat& acquire();
+  explicit BgrPool(size_t capacity = 16) : capacity_(capacity) { slots_.reserve(capacity); }
 
-  size_t size() const { return images_.size(); }
+  // A slot only the pool references (its image possibly empty, possibly of another size): write
+  // into the image with create()-respecting code (cvtColor, imdecode, copyTo), then copy the
+  // header and take a lease. The reference stays valid for the pool's lifetime.
+  Slot& acquire();
+
+  size_t size() const { return slots_.size(); }
 
  private:
   size_t capacity_;
-  std::vector<cv::Mat> images_;
-  cv::Mat overflow_;
+  std::vector<std::unique_ptr<Slot>> slots_;  // pooled slots never move
+  Slot overflow_;
 };
 
 }  // namespace mimic::capture

@@ -340,15 +340,16 @@ bool V4l2Source::convert(const ::v4l2_buffer& buffer, Frame& frame) {
   }
   const auto* data = static_cast<const uint8_t*>(buffers_[buffer.index].start);
   const size_t bytes = std::min<size_t>(buffer.bytesused, buffers_[buffer.index].length);
-  cv::Mat& slot = pool_.acquire();
+  BgrPool::Slot& slot = pool_.acquire();
   const core::Result<void> converted =
-      isMjpeg(pixelFormat_) ? mjpegToBgr(data, bytes, slot)
-                            : yuyvToBgr(data, bytes, width_, height_, bytesPerLine_, slot);
+      isMjpeg(pixelFormat_) ? mjpegToBgr(data, bytes, slot.image)
+                            : yuyvToBgr(data, bytes, width_, height_, bytesPerLine_, slot.image);
   if (!converted) {
     skipFrame(converted.error().message);
     return false;
   }
-  frame.bgr = slot;
+  frame.bgr = slot.image;
+  frame.lease = slot.lease();
   if ((buffer.flags & V4L2_BUF_FLAG_TIMESTAMP_MASK) == V4L2_BUF_FLAG_TIMESTAMP_MONOTONIC &&
       (buffer.timestamp.tv_sec != 0 || buffer.timestamp.tv_usec != 0)) {
     frame.timestampUs = int64_t(buffer.timestamp.tv_sec) * 1000000 + buffer.timestamp.tv_usec;

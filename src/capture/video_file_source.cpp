@@ -125,10 +125,11 @@ core::Result<void> VideoFileSource::openSequence(std::vector<std::string> files)
   files_ = std::move(files);
   kind_ = "image sequence";
   expectedFrames_ = static_cast<int64_t>(files_.size());
-  cv::Mat& slot = pool_.acquire();
-  auto decoded = readFrame(slot, firstTsUs_);
+  BgrPool::Slot& slot = pool_.acquire();
+  auto decoded = readFrame(slot.image, firstTsUs_);
   if (!decoded) return std::unexpected(decoded.error());
-  first_ = slot;
+  first_ = slot.image;
+  firstLease_ = slot.lease();
   haveFirst_ = true;
   width_ = first_.cols;
   height_ = first_.rows;
@@ -155,8 +156,8 @@ core::Result<void> VideoFileSource::openVideo() {
   fps_ = (std::isfinite(fps) && fps > 0 && fps < 1000) ? fps : 0;
   expectedFrames_ = sanitizedCount(capture_.get(cv::CAP_PROP_FRAME_COUNT));
 
-  cv::Mat& slot = pool_.acquire();
-  auto decoded = readFrame(slot, firstTsUs_);
+  BgrPool::Slot& slot = pool_.acquire();
+  auto decoded = readFrame(slot.image, firstTsUs_);
   if (!decoded) return std::unexpected(decoded.error());
   if (!*decoded) {
     if (expectedFrames_ > kFrameCountTolerance) {
@@ -165,7 +166,8 @@ core::Result<void> VideoFileSource::openVideo() {
     }
     return core::fail(fmt::format("{}: cannot open as video (no decodable video frame)", path_));
   }
-  first_ = slot;
+  first_ = slot.image;
+  firstLease_ = slot.lease();
   haveFirst_ = true;
   width_ = first_.cols;
   height_ = first_.rows;
@@ -263,19 +265,21 @@ core::Result<std::optional<Frame>> VideoFileSource::next() {
   Frame frame;
   if (haveFirst_) {
     frame.bgr = first_;
+    frame.lease = std::move(firstLease_);
     frame.timestampUs = firstTsUs_;
     first_.release();  // the pool's slot becomes free once the consumer drops the frame
     haveFirst_ = false;
   } else {
-    cv::Mat& slot = pool_.acquire();
-    auto decoded = readFrame(slot, frame.timestampUs);
+    BgrPool::Slot& slot = pool_.acquire();
+    auto decoded = readFrame(slot.image, frame.timestampUs);
     if (!decoded || !*decoded) {
       finished_ = true;
       if (!decoded) return std::unexpected(decoded.error());
       if (auto end = endOfVideo(); !end) return std::unexpected(end.error());
       return std::nullopt;
     }
-    frame.bgr = slot;
+    frame.bgr = slot.image;
+    frame.lease = slot.lease();
   }
   frame.seq = delivered_;
   const std::optional<int64_t> arrivalUs = pacer_.pace(frame.timestampUs);

@@ -106,6 +106,7 @@ class VideoFileSource final : public FrameSource {
 
   BgrPool pool_;
   cv::Mat first_;  // decoded by open() to validate the input; delivered first
+  PixelLease firstLease_;  // its hold on the pool's image until it is delivered
   int64_t firstTsUs_ = 0;
   bool haveFirst_ = false;
   int64_t delivered_ = 0;  // frames handed out so far (= next seq)

@@ -1,11 +1,18 @@
 // YUYV and MJPEG conversion against independently computed expectations.
 #include "capture/pixel_convert.h"
 
+#include "capture/frame.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
+#include <condition_variable>
+#include <deque>
 #include <map>
+#include <mutex>
+#include <set>
+#include <thread>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <tuple>
@@ -265,20 +272,91 @@ TEST(DecodeImageInto, ReplacesAnImageOfAnotherSize) {
 
 TEST(BgrPool, RecyclesImagesOnceReleased) {
   BgrPool pool(2);
-  cv::Mat& a = pool.acquire();
-  a.create(4, 4, CV_8UC3);
-  cv::Mat heldA = a;  // a frame downstream
-  cv::Mat& b = pool.acquire();
+  BgrPool::Slot& a = pool.acquire();
+  a.image.create(4, 4, CV_8UC3);
+  Frame heldA;  // a frame downstream: the pixels and the lease
+  heldA.bgr = a.image;
+  heldA.lease = a.lease();
+  BgrPool::Slot& b = pool.acquire();
   EXPECT_NE(&a, &b);
-  b.create(4, 4, CV_8UC3);
-  cv::Mat heldB = b;
-  cv::Mat& overflow = pool.acquire();  // both held: a fresh, unpooled image
-  EXPECT_TRUE(overflow.empty());
+  b.image.create(4, 4, CV_8UC3);
+  Frame heldB;
+  heldB.bgr = b.image;
+  heldB.lease = b.lease();
+  BgrPool::Slot& overflow = pool.acquire();  // both held: a fresh, unpooled image
+  EXPECT_TRUE(overflow.image.empty());
+  EXPECT_FALSE(overflow.lease().holds());
   EXPECT_EQ(pool.size(), 2u);
-  const uint8_t* pixelsA = heldA.data;
-  heldA.release();
-  cv::Mat& again = pool.acquire();
-  EXPECT_EQ(again.data, pixelsA);
+  const uint8_t* pixelsA = heldA.bgr.data;
+  heldA = Frame();
+  BgrPool::Slot& again = pool.acquire();
+  EXPECT_EQ(&again, &a);
+  EXPECT_EQ(again.image.data, pixelsA);
+}
+
+TEST(BgrPool, AnImageIsHeldWhileALeaseOrAStrayCopyRemains) {
+  BgrPool pool(1);
+  BgrPool::Slot& a = pool.acquire();
+  a.image.create(4, 4, CV_8UC3);
+  {
+    PixelLease lease = a.lease();  // a frame whose header was dropped, lease still held
+    PixelLease copy = lease;       // a copy of that frame
+    lease = PixelLease();
+    EXPECT_NE(&pool.acquire(), &a) << "a lease remains";
+  }
+  EXPECT_EQ(&pool.acquire(), &a);
+  cv::Mat stray = a.image;  // kept beyond its frame without a clone: the pool still waits
+  EXPECT_NE(&pool.acquire(), &a);
+  stray.release();
+  EXPECT_EQ(&pool.acquire(), &a);
+}
+
+// The race the lease orders (run under ThreadSanitizer by scripts/test: label capture): a
+// consumer thread reads a frame's pixels and drops it while the capture thread recycles images.
+TEST(BgrPool, ConsumersOnAnotherThreadReleaseFramesThePoolReuses) {
+  BgrPool pool(3);
+  std::mutex m;
+  std::condition_variable cv, space;
+  std::deque<Frame> queue;
+  bool done = false;
+  long sum = 0;
+  std::thread consumer([&] {
+    for (;;) {
+      std::unique_lock lock(m);
+      cv.wait(lock, [&] { return done || !queue.empty(); });
+      if (queue.empty()) return;
+      Frame f = std::move(queue.front());
+      queue.pop_front();
+      lock.unlock();
+      space.notify_one();
+      for (int y = 0; y < f.bgr.rows; ++y) sum += f.bgr.at<cv::Vec3b>(y, 0)[0];
+    }
+  });
+  int reused = 0;
+  std::set<const uint8_t*> seen;
+  for (int i = 0; i < 200; ++i) {
+    BgrPool::Slot& slot = pool.acquire();
+    slot.image.create(8, 8, CV_8UC3);
+    slot.image.setTo(cv::Scalar::all(i % 256));  // writes the pixels a consumer read before
+    reused += !seen.insert(slot.image.data).second;
+    Frame f;
+    f.bgr = slot.image;
+    f.lease = slot.lease();
+    {
+      std::unique_lock lock(m);
+      space.wait(lock, [&] { return queue.size() < 2; });  // bounded, as between the stages
+      queue.push_back(std::move(f));
+    }
+    cv.notify_one();
+  }
+  {
+    std::lock_guard lock(m);
+    done = true;
+  }
+  cv.notify_one();
+  consumer.join();
+  EXPECT_GT(reused, 100) << "the pool recycled its images";
+  EXPECT_GT(sum, 0);
 }
 
 }  // namespace
