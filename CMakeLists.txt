@@ -67,6 +67,7 @@ find_package(CLI11 REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(V4L2 REQUIRED IMPORTED_TARGET libv4l2)
+pkg_check_modules(LIBLO REQUIRED IMPORTED_TARGET liblo)  # OSC for --vmc (Debian liblo-dev)
 
 # Paths the tests and tools use to reach shared data; overridable for odd layouts.
 set(MIMIC_SHARED_DIR "${CMAKE_SOURCE_DIR}/../shared" CACHE PATH "Shared recordings/avatars folder")

@@ -61,6 +61,8 @@ mimic_module_tests(render mimic::render GL_TESTS "^(GlTest|GlContext|DefaultHead
 mimic_module_tests(app mimic_app dlib::dlib  # dlib: tests compare with dlib run directly
                    GL_TESTS "^(AvatarDriverTest\\.|AvatarMouthFranck\\.|RenderedHeadPoseTest\\.|ReplaySmile\\.ComposedViewShowsTheCameraLeftAndTheAvatarRight$|Replay\\.SameSeedSameVideoAndAvatarMovesWithTheFace$)"
                    WINDOW_TESTS "^Cli\\.WindowReplayRunsUnderADisplay$")
+# The VMC sink's tests receive its bundles with a liblo server.
+target_link_libraries(mimic_tests_app PRIVATE PkgConfig::LIBLO)
 # The CI skip policy of scripts/test (scripts/check-skips) on hand-written ctest logs.
 add_test(NAME Scripts.CheckSkips COMMAND bash ${CMAKE_SOURCE_DIR}/tests/scripts/check_skips_test.sh)
 set_tests_properties(Scripts.CheckSkips PROPERTIES LABELS scripts)

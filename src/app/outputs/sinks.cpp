@@ -1,6 +1,7 @@
 #include "app/outputs/sinks.h"
 
 #include "app/outputs/csv_sink.h"
+#include "app/outputs/vmc_sink.h"
 
 namespace mimic::app {
 
@@ -10,8 +11,11 @@ core::Result<std::vector<std::unique_ptr<PoseSink>>> makeSinks(
   (void)avatar;
   (void)reader;
   std::vector<std::unique_ptr<PoseSink>> sinks;
-  if (!options.vmc.empty())
-    return std::unexpected(core::Error{"--vmc: the VMC sink is not built yet"});
+  if (!options.vmc.empty()) {
+    auto vmc = VmcSink::open(options.vmc);
+    if (!vmc) return std::unexpected(vmc.error());
+    sinks.push_back(std::move(*vmc));
+  }
   if (!options.csvPath.empty()) {
     auto csv = CsvSink::open(options.csvPath);
     if (!csv) return std::unexpected(csv.error());
