@@ -210,12 +210,13 @@ TEST(VmcSink, OneBundlePerFrameCarriesEveryWeightThePresetsTheHeadAndTheTime) {
   auto sink = VmcSink::open("127.0.0.1:" + std::to_string(rx.port()));
   ASSERT_TRUE(sink) << sink.error().message;
   EXPECT_EQ(std::string((*sink)->name()), "VMC 127.0.0.1:" + std::to_string(rx.port()));
-  // Weights k/64 + 0.1 (distinct, exact in float), yaw 30, a joyful reading of intensity 0.7.
+  // Weights k/64 + 0.1 (distinct, exact in float; the smile 0.78), yaw 30, a joyful reading of
+  // intensity 0.9.
   Frame f;
   for (size_t k = 0; k < kArkit; ++k) f.arkit[k] = static_cast<float>(k) / 64.f + 0.1f;
   f.pose.head = {.yawDeg = 30};
   f.reading.valid = true;
-  f.reading.radius = 0.7f;
+  f.reading.radius = 0.9f;
   f.label = "joy";
   ASSERT_TRUE((*sink)->write(f.sink(7, 5'000'000)));
   Frame g = f;  // 40 ms later, pitched down 20 degrees, the face lost (no reading)
@@ -235,7 +236,7 @@ TEST(VmcSink, OneBundlePerFrameCarriesEveryWeightThePresetsTheHeadAndTheTime) {
   for (int b = 0; b < 2; ++b) {
     const Frame& in = b == 0 ? f : g;
     const Message* m = &rx.messages[b * kMessagesPerBundle];
-    const auto presets = vrmPresets(in.arkit, b == 0 ? "joy" : "", b == 0 ? 0.7f : 0.f);
+    const auto presets = vrmPresets(in.arkit, b == 0 ? "joy" : "", b == 0 ? 0.9f : 0.f);
     for (size_t k = 0; k < kArkit + kPresets; ++k, ++m) {
       ASSERT_EQ(m->path, "/VMC/Ext/Blend/Val") << k;
       ASSERT_EQ(m->types, "sf") << k;
@@ -268,8 +269,8 @@ TEST(VmcSink, OneBundlePerFrameCarriesEveryWeightThePresetsTheHeadAndTheTime) {
     ASSERT_EQ(m->types, "f");
     EXPECT_FLOAT_EQ(m->floats[0], b == 0 ? 0.f : 0.04f);  // seconds since the first frame
   }
-  // The joyful reading shows in Joy (max(face, 0.7)); the face-lost frame's presets are all 0.
-  EXPECT_FLOAT_EQ(rx.messages[kArkit + 0].floats[0], 0.7f);
+  // The joyful reading shows in Joy (max(smile 0.78, 0.9)); the face-lost frame's presets are 0.
+  EXPECT_FLOAT_EQ(rx.messages[kArkit + 0].floats[0], 0.9f);
   for (size_t k = 0; k < kPresets; ++k)
     EXPECT_EQ(rx.messages[kMessagesPerBundle + kArkit + k].floats[0], 0.f) << kVrmPresetNames[k];
 }
@@ -439,38 +440,47 @@ std::vector<TraceFrame> readTrace(const std::string& path) {
   return frames;
 }
 
-TEST(VmcOut, OscdumpReceivesEveryDisplayedFrameWithTheTracesWeights) {
+// What oscdump printed during one replay, and the replay's trace.
+struct VmcRun {
+  std::vector<TraceFrame> trace;
+  std::vector<Dumped> got;
+  std::map<std::string, std::vector<double>> presets;  // per frame, by preset name
+};
+
+// Runs `mimic replay <replayArgs> --headless --trace T --vmc 127.0.0.1:PORT` with oscdump on PORT,
+// and checks what the issue asks: per displayed frame, one bundle of 52 Blend/Val under the ARKit
+// names whose values are the trace's avatar weights for that frame, the 11 presets, one Apply,
+// the head as unityHeadQuaternion of the trace's head, OK 1 and T the frame's time.
+void replayIntoOscdump(const std::string& replayArgs, const std::string& tag, size_t frames, VmcRun& run) {
   const std::string oscdump = findOnPath("oscdump");
   if (oscdump.empty()) GTEST_SKIP() << "oscdump (Debian liblo-tools) is not installed: run scripts/setup";
   ASSERT_FALSE(findOnPath("stdbuf").empty()) << "stdbuf (coreutils) not found";
-  const std::string video = std::string(MIMIC_SOURCE_DIR) + "/recordings/franck.webm";
-  ASSERT_TRUE(std::filesystem::exists(video)) << video << ": run scripts/setup";
   const std::string dir = mimic::testing::processTmp();
   Oscdump dump;
   std::string err;
-  ASSERT_TRUE(dump.start(oscdump, dir + "/vmc_oscdump.txt", &err)) << err;
-  const std::string trace = dir + "/vmc_trace.jsonl";
+  ASSERT_TRUE(dump.start(oscdump, dir + "/" + tag + "_oscdump.txt", &err)) << err;
+  const std::string trace = dir + "/" + tag + "_trace.jsonl";
   // No pacing: on loopback a datagram is lost only when the receiver's socket buffer overflows
   // (the default 208 KB holds some 40 bundles of 3 KB with the kernel's overhead), and oscdump
   // prints a bundle far faster than mimic analyses a frame.
   const mimic::testing::RunResult r = mimic::testing::runMimic(
-      "replay " + video + " --headless --max-frames 100 --trace " + trace + " --vmc 127.0.0.1:" +
+      "replay " + replayArgs + " --headless --trace " + trace + " --vmc 127.0.0.1:" +
           std::to_string(dump.port()),
-      "vmc_oscdump");
+      tag);
   ASSERT_EQ(r.exitCode, 0) << r.err;
   EXPECT_EQ(r.out.find("not delivered"), std::string::npos) << r.out;  // spdlog logs to stdout
   // Datagrams to one socket arrive in order: once the end probe is printed, so is every bundle.
   ASSERT_TRUE(dump.waitFor("/mimic/end", false)) << "oscdump did not print the end probe";
   dump.stop();
 
-  const std::vector<TraceFrame> frames = readTrace(trace);
-  ASSERT_EQ(frames.size(), 100u);
-  const std::vector<Dumped> got = parseOscdump(mimic::testing::readFile(dir + "/vmc_oscdump.txt"));
-  ASSERT_EQ(got.size(), frames.size() * kMessagesPerBundle);
+  run.trace = readTrace(trace);
+  ASSERT_EQ(run.trace.size(), frames);
+  run.got = parseOscdump(mimic::testing::readFile(dir + "/" + tag + "_oscdump.txt"));
+  ASSERT_EQ(run.got.size(), run.trace.size() * kMessagesPerBundle);
   double largest = 0;
-  for (size_t f = 0; f < frames.size(); ++f) {
-    const Dumped* m = &got[f * kMessagesPerBundle];
-    const TraceFrame& t = frames[f];
+  for (size_t f = 0; f < run.trace.size(); ++f) {
+    const Dumped* m = &run.got[f * kMessagesPerBundle];
+    const TraceFrame& t = run.trace[f];
     for (size_t k = 0; k < kArkit; ++k, ++m) {
       ASSERT_EQ(m->path, "/VMC/Ext/Blend/Val") << "frame " << f << " message " << k;
       ASSERT_EQ(m->types, "sf");
@@ -484,9 +494,11 @@ TEST(VmcOut, OscdumpReceivesEveryDisplayedFrameWithTheTracesWeights) {
     }
     for (size_t k = 0; k < kPresets; ++k, ++m) {
       ASSERT_EQ(m->path, "/VMC/Ext/Blend/Val");
-      EXPECT_EQ(m->args.at(0), kVrmPresetNames[k]);
-      const double v = std::stod(m->args.at(1));
+      ASSERT_EQ(m->args.size(), 2u);
+      EXPECT_EQ(m->args[0], kVrmPresetNames[k]);
+      const double v = std::stod(m->args[1]);
       EXPECT_TRUE(v >= 0 && v <= 1) << kVrmPresetNames[k] << " " << v;
+      run.presets[m->args[0]].push_back(v);
     }
     EXPECT_EQ(m->path, "/VMC/Ext/Blend/Apply") << "frame " << f;
     ++m;
@@ -502,13 +514,44 @@ TEST(VmcOut, OscdumpReceivesEveryDisplayedFrameWithTheTracesWeights) {
     EXPECT_EQ(m->args.at(0), "1");
     ++m;
     ASSERT_EQ(m->path, "/VMC/Ext/T");
-    EXPECT_NEAR(std::stod(m->args.at(0)), (t.tsUs - frames[0].tsUs) * 1e-6, 1e-5) << "frame " << f;
+    EXPECT_NEAR(std::stod(m->args.at(0)), (t.tsUs - run.trace[0].tsUs) * 1e-6, 1e-5) << "frame " << f;
   }
   EXPECT_GT(largest, 0.2) << "the avatar hardly moved: the comparison proves little";
 }
 
+double meanOf(const std::vector<double>& v, size_t from, size_t to) {
+  double sum = 0;
+  for (size_t i = from; i < to; ++i) sum += v.at(i);
+  return sum / static_cast<double>(to - from);
+}
+
+const std::string kFranck = std::string(MIMIC_SOURCE_DIR) + "/recordings/franck.webm";
+
+TEST(VmcOut, OscdumpReceivesEveryDisplayedFrameWithTheTracesWeights) {
+  // Without a person model the avatar follows the landmarks.
+  ASSERT_TRUE(std::filesystem::exists(kFranck)) << kFranck << ": run scripts/setup";
+  VmcRun run;
+  replayIntoOscdump(kFranck + " --max-frames 100", "vmc_landmarks", 100, run);
+}
+
+TEST(VmcOut, TheMimicDriveSendsItsWeightsAndFrancksLaughsAsJoy) {
+  // franck.webm: Franck laughs around frames 40-100, then talks calmly (avatar_drive_test); a
+  // person model from its first 600 frames (shared with that test), the mimic drive.
+  ASSERT_TRUE(std::filesystem::exists(kFranck)) << kFranck << ": run scripts/setup";
+  std::string err;
+  const std::string model = mimic::testing::calibratedOnce(kFranck + " --max-frames 600", "franck600", &err);
+  ASSERT_FALSE(model.empty()) << err;
+  VmcRun run;
+  replayIntoOscdump(kFranck + " --person " + model + " --drive mimic --max-frames 200", "vmc_mimic",
+                    200, run);
+  if (HasFatalFailure() || IsSkipped()) return;
+  const double laugh = meanOf(run.presets["Joy"], 60, 85), calm = meanOf(run.presets["Joy"], 140, 200);
+  EXPECT_GT(laugh, 0.6) << "Joy while laughing";
+  EXPECT_GT(laugh, calm + 0.4) << "Joy laughing " << laugh << ", calm " << calm;
+}
+
 TEST(VmcOut, AReceiverThatIsNotThereWarnsOnceAndTheReplaySucceeds) {
-  const std::string video = std::string(MIMIC_SOURCE_DIR) + "/recordings/franck.webm";
+  const std::string& video = kFranck;
   ASSERT_TRUE(std::filesystem::exists(video)) << video << ": run scripts/setup";
   const int port = freeUdpPort();
   ASSERT_GT(port, 0);
@@ -525,7 +568,7 @@ TEST(VmcOut, AReceiverThatIsNotThereWarnsOnceAndTheReplaySucceeds) {
 }
 
 TEST(VmcOut, AMalformedAddressStopsTheRunNamingIt) {
-  const std::string video = std::string(MIMIC_SOURCE_DIR) + "/recordings/franck.webm";
+  const std::string& video = kFranck;
   const mimic::testing::RunResult r =
       mimic::testing::runMimic("replay " + video + " --headless --max-frames 5 --vmc :39539", "vmc_bad");
   EXPECT_NE(r.exitCode, 0);

@@ -48,17 +48,17 @@ TEST(VrmPresets, NeutralFaceWithoutReadingIsAllZero) {
   for (float v : presets(Face{})) EXPECT_EQ(v, 0.f);
 }
 
-TEST(VrmPresets, TheSmileSplitsIntoJoyWithTheCheeksAndFunWithout) {
-  // smile 0.8, cheeks 0.3: Joy = min(0.8, 0.3) = 0.3, Fun = 0.8 - 0.3 = 0.5.
-  const auto p = presets(Face{}.both("mouthSmile", 0.8f).both("cheekSquint", 0.3f));
-  EXPECT_FLOAT_EQ(p[kJoy], 0.3f);
-  EXPECT_FLOAT_EQ(p[kFun], 0.5f);
-  // A closed smile is no vowel.
-  for (int v : {kA, kI, kU, kE, kO}) EXPECT_EQ(p[v], 0.f) << kVrmPresetNames[v];
-  // Left and right are averaged: smile (1 + 0) / 2, cheeks 1 -> Joy 0.5, Fun 0.
-  const auto half = presets(Face{}.set("mouthSmileLeft", 1).both("cheekSquint", 1));
-  EXPECT_FLOAT_EQ(half[kJoy], 0.5f);
-  EXPECT_FLOAT_EQ(half[kFun], 0.f);
+TEST(VrmPresets, TheSmileIsJoyWithOrWithoutTheCheeks) {
+  // smile 0.8: Joy 0.8 whatever the cheeks do; Fun comes from a label only.
+  for (float cheeks : {0.f, 0.3f, 1.f}) {
+    const auto p = presets(Face{}.both("mouthSmile", 0.8f).both("cheekSquint", cheeks));
+    EXPECT_FLOAT_EQ(p[kJoy], 0.8f) << "cheeks " << cheeks;
+    EXPECT_EQ(p[kFun], 0.f);
+    // A closed smile is no vowel.
+    for (int v : {kA, kI, kU, kE, kO}) EXPECT_EQ(p[v], 0.f) << kVrmPresetNames[v];
+  }
+  // Left and right are averaged: (1 + 0) / 2.
+  EXPECT_FLOAT_EQ(presets(Face{}.set("mouthSmileLeft", 1))[kJoy], 0.5f);
 }
 
 TEST(VrmPresets, TheReadingsLabelGivesItsPresetTheIntensity) {
@@ -69,9 +69,7 @@ TEST(VrmPresets, TheReadingsLabelGivesItsPresetTheIntensity) {
   EXPECT_FLOAT_EQ(presets(Face{}, "fun", 0.2f)[kFun], 0.2f);
   // Only that preset: joy read says nothing of Fun, Angry, Sorrow or the mouth.
   const auto joy = presets(Face{}, "joy", 0.9f);
-  for (int k = 0; k < 11; ++k) {
-    if (k != kJoy) EXPECT_EQ(joy[k], 0.f) << kVrmPresetNames[k];
-  }
+  for (int k = kJoy + 1; k < 11; ++k) EXPECT_EQ(joy[k], 0.f) << kVrmPresetNames[k];
   // Labels with no VRM 0.x preset, the neutral (""), and an intensity beyond 1.
   for (const char* label : {"surprise", "fear", "disgust", "unlabelled", "", "joyful"})
     for (float v : presets(Face{}, label, 0.8f)) EXPECT_EQ(v, 0.f) << label;
@@ -88,10 +86,9 @@ TEST(VrmPresets, EachEmotionIsTheLargerOfTheReadingAndTheFace) {
   const Face angry =
       Face{}.both("browDown", 0.8f).both("eyeWide", 0.4f).both("eyeSquint", 0.4f).both("mouthPress", 0.4f);
   EXPECT_FLOAT_EQ(presets(angry)[kAngry], 0.5f);
-  // Joy: the face's 0.3 against the reading's 0.7.
-  const Face smile = Face{}.both("mouthSmile", 0.8f).both("cheekSquint", 0.3f);
-  EXPECT_FLOAT_EQ(presets(smile, "joy", 0.7f)[kJoy], 0.7f);
-  EXPECT_FLOAT_EQ(presets(smile, "joy", 0.7f)[kFun], 0.5f);  // the face's Fun stays
+  // Joy: the face's 0.3 against the reading's 0.7, and the other way round.
+  EXPECT_FLOAT_EQ(presets(Face{}.both("mouthSmile", 0.3f), "joy", 0.7f)[kJoy], 0.7f);
+  EXPECT_FLOAT_EQ(presets(Face{}.both("mouthSmile", 0.9f), "happy", 0.7f)[kJoy], 0.9f);
 }
 
 TEST(VrmPresets, VisemesFollowHowOpenRoundAndSpreadTheMouthIs) {

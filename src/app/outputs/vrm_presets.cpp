@@ -56,7 +56,6 @@ std::array<float, 11> vrmPresets(std::span<const float> arkit, std::string_view 
   const auto one = [&](size_t k) { return unit(arkit[k]); };
   const auto both = [&](size_t left, size_t right) { return 0.5f * (one(left) + one(right)); };
   const float smile = both(at("mouthSmileLeft"), at("mouthSmileRight"));
-  const float cheek = both(at("cheekSquintLeft"), at("cheekSquintRight"));
   const float browDown = both(at("browDownLeft"), at("browDownRight"));
   const float frown = both(at("mouthFrownLeft"), at("mouthFrownRight"));
   const float eyeWide = both(at("eyeWideLeft"), at("eyeWideRight"));
@@ -68,8 +67,7 @@ std::array<float, 11> vrmPresets(std::span<const float> arkit, std::string_view 
   const float round = std::max(one(at("mouthFunnel")), one(at("mouthPucker")));
 
   std::array<float, 11> p{};
-  p[kJoy] = std::min(smile, cheek);
-  p[kFun] = smile - p[kJoy];
+  p[kJoy] = smile;
   p[kSorrow] = (browInnerUp + browDown + frown) / 3.f;
   p[kAngry] = (browDown + eyeWide + eyeSquint + press) / 4.f;
   if (const int read = presetOfLabel(label); read >= 0)

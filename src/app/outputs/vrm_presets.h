@@ -13,13 +13,12 @@
 //       Joy     "joy", "happiness", "happy"      Angry  "anger", "angry"
 //       Sorrow  "sadness", "sad", "sorrow"       Fun    "fun", "amusement", "amused"
 //     else 0 (surprise, fear and disgust have no VRM 0.x preset; no person model: no label).
-//     Face term, from the EMFACS prototypes mimic labels with (avatar/retarget/emfacs_labels.h):
-//       the smile (mouthSmile_LR) is split by the eyes (cheekSquint_LR, AU6): the part the
-//       cheeks follow is Joy (VRoid's Joy is the eye-crinkling smile), the rest is Fun (the
-//       open-eyed smile), so Joy + Fun = the smile:
-//         Joy = min(smile, cheekSquint_LR)      Fun = smile - Joy
+//     Face term, after the EMFACS prototypes mimic labels with (avatar/retarget/emfacs_labels.h):
+//       Joy    = mouthSmile_LR (AU12; the cheeks, AU6, are not required: many ARKit sources,
+//                mimic's default head among them, leave cheekSquint at 0 while laughing)
 //       Sorrow = mean(browInnerUp, browDown_LR, mouthFrown_LR)              (AU1 + AU4 + AU15)
 //       Angry  = mean(browDown_LR, eyeWide_LR, eyeSquint_LR, mouthPress_LR) (AU4 + AU5 + AU7 + AU23)
+//       Fun    = 0 (no FACS signature apart from joy's: it comes from the label only)
 //   Visemes, from how open (jawOpen), how round (max(mouthFunnel, mouthPucker)) and how spread
 //   (mouthStretch_LR, AU20) the mouth is; open + closed and round + not round split the mouth,
 //   so the five sum to at most 1 and a closed, relaxed mouth gives 0:
