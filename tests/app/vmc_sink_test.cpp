@@ -275,6 +275,14 @@ TEST(VmcSink, OneBundlePerFrameCarriesEveryWeightThePresetsTheHeadAndTheTime) {
     EXPECT_EQ(rx.messages[kMessagesPerBundle + kArkit + k].floats[0], 0.f) << kVrmPresetNames[k];
 }
 
+TEST(VmcSink, AnIpv6ReceiverIsNamedInBrackets) {
+  auto sink = VmcSink::open("[::1]:39539");
+  if (sink)
+    EXPECT_EQ(std::string((*sink)->name()), "VMC [::1]:39539");
+  else  // a machine without IPv6 loopback: a clear error, not a crash
+    EXPECT_EQ(sink.error().message.rfind("--vmc '[::1]:39539': ", 0), 0u) << sink.error().message;
+}
+
 TEST(VmcSink, TheBundleFitsOneDatagram) {
   auto sink = VmcSink::open("127.0.0.1:39539");
   ASSERT_TRUE(sink) << sink.error().message;

@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <bit>
+#include <cassert>
 #include <cerrno>
 #include <charconv>
 #include <cmath>
@@ -120,7 +121,8 @@ core::Result<std::unique_ptr<VmcSink>> VmcSink::open(std::string_view text) {
   ::freeaddrinfo(found);
   if (sink->fd_ < 0)
     return std::unexpected(addressError(text, "cannot open a UDP socket to it (" + why + ")"));
-  sink->name_ = "VMC " + address->host + ":" + port;
+  const bool ipv6 = address->host.find(':') != std::string::npos;
+  sink->name_ = "VMC " + (ipv6 ? "[" + address->host + "]" : address->host) + ":" + port;
   if (auto built = sink->build(); !built) return std::unexpected(built.error());
   return sink;
 }
@@ -135,8 +137,8 @@ core::Result<void> VmcSink::build() {
   struct Message {
     const char* path;
     lo_message m;
-    int floats;          // trailing float arguments
-    size_t* offset;      // where the first of them lands (null: none to rewrite)
+    int floats;      // trailing float arguments
+    size_t* offset;  // where the first of them lands (null: none to rewrite)
   };
   std::vector<Message> messages;
   float placeholder = 0.25f;
@@ -201,8 +203,8 @@ void VmcSink::putFloat(size_t offset, float value) {
 
 core::Result<void> VmcSink::write(const SinkFrame& frame) {
   const size_t arkitCount = avatar::kArkitNames.size();
-  for (size_t k = 0; k < arkitCount; ++k)
-    putFloat(blendOffset_[k], k < frame.arkit.size() ? frame.arkit[k] : 0.f);
+  assert(frame.arkit.size() == arkitCount && frame.pose);  // pose_sink.h's contract
+  for (size_t k = 0; k < arkitCount; ++k) putFloat(blendOffset_[k], frame.arkit[k]);
   const float intensity = frame.reading && frame.reading->valid ? frame.reading->radius : 0.f;
   const std::array<float, 11> presets = vrmPresets(frame.arkit, frame.label, intensity);
   for (size_t k = 0; k < presets.size(); ++k) putFloat(blendOffset_[arkitCount + k], presets[k]);
