@@ -7,6 +7,7 @@
 #include "analysis/person_model/expression_reader.h"
 #include "analysis/person_model/person_model.h"
 #include "app/command.h"
+#include "app/outputs/vmc_sink.h"
 #include "app/pipeline.h"
 #include "app/run_modes.h"
 #include "capture/looping_source.h"
@@ -56,7 +57,12 @@ void addRunOptions(CLI::App* cmd, RunOptions& o, bool personRequired) {
   cmd->add_option("--vmc", o.outputs.vmc,
                   "Send the avatar's pose over the VMC protocol (OSC over UDP) to HOST:PORT "
                   "(port default 39539: VSeeFace, Warudo, VMagicMirror, VNyan): the 52 ARKit "
-                  "weights, VRM presets and the head, one bundle per displayed frame");
+                  "weights, VRM presets and the head, one bundle per displayed frame")
+      ->check([](const std::string& text) -> std::string {
+        // Checked here, so a typo fails at once, not after the tracker has loaded.
+        auto address = parseVmcAddress(text);
+        return address ? std::string() : address.error().message;
+      });
   cmd->add_option("--export-csv", o.outputs.csvPath,
                   "Write the avatar's ARKit weights and head rotation as a Live Link Face CSV "
                   "(one row per displayed frame, written as it goes)");
