@@ -29,6 +29,8 @@ add_library(mimic::avatar ALIAS mimic_avatar)
 if(MIMIC_AVATAR_SOURCES)
   target_link_libraries(mimic_avatar PUBLIC mimic::avatar_motion mimic::analysis Eigen3::Eigen
                         nlohmann_json::nlohmann_json)
+  # drive/react_rules.cpp reads the --react TOML.
+  target_link_libraries(mimic_avatar PRIVATE tomlplusplus::tomlplusplus)
 else()
   target_link_libraries(mimic_avatar INTERFACE mimic::avatar_motion mimic::analysis)
 endif()

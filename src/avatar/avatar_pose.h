@@ -10,6 +10,7 @@
 #pragma once
 
 #include <cstdint>
+#include <string_view>
 #include <vector>
 
 namespace mimic::avatar {
@@ -27,6 +28,11 @@ struct AvatarPose {
   DriveMode drive = DriveMode::kLandmarks;  // the drive that produced it
   std::vector<float> weights;  // one per morph channel (AvatarModel::channels), in [0, 1]
   HeadRotation head;
+  // --react (drive/reactor.h): `react` is on when the driver has a reactor; `reaction` is the
+  // name of the rule the avatar is reacting by, empty when none (mirroring or neutral). It points
+  // at the reactor's storage, valid while the driver lives (a copy stays cheap).
+  bool react = false;
+  std::string_view reaction;
 };
 
 }  // namespace mimic::avatar

@@ -96,6 +96,7 @@ void AvatarDriver::setMode(DriveMode mode) {
   if (!next || next == active_) return;
   active_ = next;
   pose_.drive = mode;
+  pose_.reaction = {};
   if (active_->enter()) lost_ = false;
 }
 
@@ -103,7 +104,25 @@ void AvatarDriver::setPersonNeutral(const analysis::Shape68& neutralPx) {
   motion_->setPersonNeutral(neutralPx);
 }
 
+void AvatarDriver::setReactor(Reactor reactor) {
+  reactor_ = std::make_unique<Reactor>(std::move(reactor));
+  pose_.react = true;
+  pose_.reaction = {};
+}
+
 void AvatarDriver::observe(const analysis::FaceFit& face, const analysis::ExpressionReading& reading) {
+  const bool react = reactor_ && active_->mode() == DriveMode::kMimic;
+  if (react) {
+    // A face not tracked is no evidence for a condition (its onset is broken).
+    const ReactDecision& d =
+        reactor_->decide(face.ok() ? reading : analysis::ExpressionReading{}, face.timestampUs);
+    pose_.reaction = face.ok() ? reactor_->reaction() : std::string_view{};
+    if (face.ok() && d.kind == ReactDecision::Kind::kPoint) {
+      head_.observe(face.headPose);
+      if (active_->observeDisk(d.point)) lost_ = false;
+      return;
+    }
+  }
   if (!face.ok()) return observeLost();
   head_.observe(face.headPose);
   if (active_->observe(face, reading)) lost_ = false;

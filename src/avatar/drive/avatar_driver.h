@@ -12,6 +12,9 @@
 //     (shown as mimic);
 //   - otherwise landmarks (with no solver: only the head turns, and expressionNote() says why).
 // Switching drives hands the state over: the drive taking over starts from the pose on screen.
+// With a reactor (setReactor, --react), the mimic drive aims at the reactor's decision instead of
+// the face's reading: a rule's target disk point, the neutral, or the reading (mirror); the
+// motion models make the transition. The other drives ignore the reactor.
 // Thread safety: none; one owner (the display thread). No allocation per observe()/step().
 #pragma once
 
@@ -28,6 +31,7 @@
 #include "avatar/drive/expression_solver.h"
 #include "avatar/drive/head_follower.h"
 #include "avatar/drive/marker_motion.h"
+#include "avatar/drive/reactor.h"
 #include "avatar/model/avatar_model.h"
 #include "avatar/motion/dynamics_params.h"
 #include "avatar/retarget/retarget_map.h"
@@ -58,6 +62,11 @@ class AvatarDriver {
 
   // The person's neutral shape in image pixels (any scale/position); replaces the estimate.
   void setPersonNeutral(const analysis::Shape68& neutralPx);
+  // React instead of copying (reactor.h): in the mimic drive each observe() asks the reactor,
+  // on the face's timestamp. Needs a person model and the mimic drive (the caller checks).
+  void setReactor(Reactor reactor);
+  const Reactor* reactor() const { return reactor_.get(); }
+
   // One analysed frame: its fit and (with a person model) its manifold reading. A face that is
   // not ok counts as lost.
   void observe(const analysis::FaceFit& face, const analysis::ExpressionReading& reading = {});
@@ -93,6 +102,7 @@ class AvatarDriver {
   ExpressionDrive* active_ = nullptr;
   HeadFollower head_;
   const analysis::ExpressionReader* reader_ = nullptr;
+  std::unique_ptr<Reactor> reactor_;  // on the heap: pose_.reaction points into it
   bool lost_ = true;
   int64_t lastStepUs_ = -1;
   std::string note_, route_;

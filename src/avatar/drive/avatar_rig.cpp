@@ -3,6 +3,7 @@
 #include <cstdio>
 
 #include "avatar/drive/dynamics_choice.h"
+#include "avatar/drive/react_rules.h"
 #include "avatar/model/default_head.h"
 #include "avatar/model/gltf_loader.h"
 
@@ -57,6 +58,36 @@ std::string describeMap(const RetargetMap& map) {
   return line;
 }
 
+// --react: the rules, checked against the person model's labels, given to the driver.
+core::Result<void> loadReactor(const AvatarSpec& spec, const analysis::ExpressionReader* reader,
+                               AvatarDriver& driver, std::vector<RigNote>& notes) {
+  const std::string why = "--react " + spec.reactPath + " needs ";
+  if (!reader)
+    return core::fail(why + "a person model (--person): the rules read the face's expression "
+                      "on its manifold");
+  if (!driver.supports(DriveMode::kMimic))
+    return core::fail(why + "the mimic drive, which this avatar cannot have: " +
+                      (driver.expressionNote().empty() ? std::string("no expression solver")
+                                                       : driver.expressionNote()));
+  if (driver.mode() != DriveMode::kMimic)
+    return core::fail(why + "the mimic drive (the motion models make the reaction), not --drive " +
+                      toString(driver.mode()));
+  auto rules = loadReactRules(spec.reactPath);
+  if (!rules) return std::unexpected(rules.error());
+  std::vector<std::string> said;
+  auto reactor = Reactor::create(*rules, *reader, &said);
+  if (!reactor) return std::unexpected(reactor.error());
+  for (std::string& s : said) warn(notes, std::move(s));
+  std::string names;
+  for (size_t i = 0; i < reactor->ruleCount(); ++i)
+    names += (i ? ", " : "") + reactor->ruleName(i);
+  info(notes, "react: " + spec.reactPath + ": " + std::to_string(reactor->ruleCount()) +
+                  " rule(s)" + (names.empty() ? "" : " (" + names + ")") + ", otherwise " +
+                  (rules->otherwise == ReactOtherwise::kMirror ? "mirror" : "neutral"));
+  driver.setReactor(std::move(*reactor));
+  return {};
+}
+
 }  // namespace
 
 core::Result<AvatarRig> buildAvatarRig(const AvatarSpec& spec,
@@ -86,6 +117,10 @@ core::Result<AvatarRig> buildAvatarRig(const AvatarSpec& spec,
                         (driver->expressionNote().empty() ? std::string("no person model")
                                                           : driver->expressionNote()));
     driver->setMode(*spec.drive);
+  }
+  if (!spec.reactPath.empty()) {
+    if (auto reacting = loadReactor(spec, reader, *driver, notes); !reacting)
+      return std::unexpected(reacting.error());
   }
   if (const RetargetMap* map = driver->retargetMap()) info(notes, describeMap(*map));
   info(notes, std::string("avatar drive: ") + toString(driver->mode()) + " (expressions through: " +

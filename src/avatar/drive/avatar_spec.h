@@ -19,6 +19,7 @@ struct AvatarSpec {
   uint64_t seed = 1;          // motion noise (the same seed replays the same motion)
   std::optional<DriveMode> drive;  // asked for (mimic or retarget); none: mimic with a person
                                    // model, else landmarks
+  std::string reactPath;      // --react rules (react_rules.h); empty: the avatar copies the face
 };
 
 // "mimic" / "retarget" / "landmarks" -> the mode; nullopt for anything else.
