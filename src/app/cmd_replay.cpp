@@ -53,6 +53,13 @@ void addRunOptions(CLI::App* cmd, RunOptions& o, bool personRequired) {
                   "models) or retarget (the appearance through the map A, frame by frame); `d` "
                   "switches in the window. Without --person the avatar follows the landmarks")
       ->check(CLI::IsMember({"mimic", "retarget"}));
+  cmd->add_option("--react", o.avatar.reactPath,
+                  "React instead of copying (needs --person and the mimic drive): rules in a TOML "
+                  "file (config/react/*.toml) from the face's reading (label or disk region, "
+                  "intensity, how long it held) to a target expression (a label or a disk point), "
+                  "with a delay and a hold; the motion models make the transition; the HUD and "
+                  "the trace (\"reaction\") name the rule reacting")
+      ->check(CLI::ExistingFile);
   cmd->add_option("--vmc", o.outputs.vmc,
                   "Send the avatar's pose over the VMC protocol (OSC over UDP) to HOST:PORT "
                   "(port default 39539: VSeeFace, Warudo, VMagicMirror, VNyan): the 52 ARKit "

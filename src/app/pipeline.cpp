@@ -145,8 +145,10 @@ MainThreadOptions mainThreadOptions(capture::FrameSource& source, const core::Co
   view.fps = source.nominalFps();
   view.source = source.describe();
   m.draw = !options.headless || !options.outPath.empty();
-  // Headless with only a trace, the avatar is still driven (the trace's "avatar").
-  m.avatar = (!options.readLayout && (m.draw || trace)) || options.outputs.any();
+  // Headless with only a trace, the avatar is still driven (the trace's "avatar"); in read, for
+  // the outputs and for --react (the HUD and the trace say which rule fires).
+  m.avatar = (!options.readLayout && (m.draw || trace)) || options.outputs.any() ||
+             !options.avatar.reactPath.empty();
   m.spec = options.avatar;
   m.outputs = options.outputs;
   m.live = options.live;

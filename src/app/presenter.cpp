@@ -140,7 +140,12 @@ core::Result<void> Presenter::present(const capture::Frame& frame,
                       : face.status == analysis::FitStatus::kLost ? "lost"
                                                                   : "not converged") +
                      "   mode: " + controller_.modeText() +
-                     (pose ? std::string("   drive: ") + avatar::toString(pose->drive) : "");
+                     (pose ? std::string("   drive: ") + avatar::toString(pose->drive) : "") +
+                     // --react: the rule the avatar is reacting by ("-": none fires).
+                     (pose && pose->react
+                          ? "   react: " + (pose->reaction.empty() ? std::string("-")
+                                                                   : std::string(pose->reaction))
+                          : std::string());
   in.faceInset = control ? &faceInset_ : nullptr;
   in.helpLines = &ViewController::helpLines();
   in.toggles = controller_.toggles();

@@ -117,9 +117,14 @@ void TraceWriter::write(const analysis::FaceFit& face, const core::StageTimings&
       std::snprintf(buf, sizeof buf, ":%.4f", avatar->weights[i]);
       line_ += buf;
     }
-    std::snprintf(buf, sizeof buf, "},\"head\":{\"yaw\":%.2f,\"pitch\":%.2f,\"roll\":%.2f}}",
+    std::snprintf(buf, sizeof buf, "},\"head\":{\"yaw\":%.2f,\"pitch\":%.2f,\"roll\":%.2f}",
                   avatar->head.yawDeg, avatar->head.pitchDeg, avatar->head.rollDeg);
     line_ += buf;
+    if (avatar->react) {
+      line_ += ",\"reaction\":";
+      appendJsonString(avatar->reaction, line_);  // rule names come from the user's file
+    }
+    line_ += '}';
   }
   if (times) {
     std::snprintf(buf, sizeof buf, ",\"times_us\":{\"capture\":%lld,\"arrival\":%lld,",

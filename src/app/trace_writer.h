@@ -14,7 +14,8 @@
 // With an avatar (replay/live with the avatar panel, or a trace-only run), also
 //   "avatar":{"drive":"mimic|retarget|landmarks","weights":{"<morph name>":w,...},
 //             "head":{"yaw":..,"pitch":..,"roll":..}}
-// (every morph channel's weight in [0, 1] after the frame's display step; head in degrees).
+// (every morph channel's weight in [0, 1] after the frame's display step; head in degrees);
+// with --react, after "head": "reaction":"<rule name>" ("" when no rule is reacting).
 //
 // Every line also has the frame's timestamps on the monotonic clock and its latency (see
 // app/pipeline.h): "times_us":{"capture":..,"arrival":..,"analysed":..,"displayed":..},
