@@ -224,30 +224,21 @@ TEST_F(React, WithoutReactTheTraceHasNoReactionAndTheShippedExamplesRun) {
 }
 
 TEST_F(React, ClearErrorsForWhatReactNeeds) {
+  // A short replay with `args` must fail saying `message`.
+  auto fails = [](const std::string& args, const std::string& tag, const std::string& message) {
+    const auto r = mimic::testing::runMimic(
+        "replay " + kVideo + " --headless --max-frames 2 --trace /dev/null " + args, tag);
+    EXPECT_NE(r.exitCode, 0) << args;
+    EXPECT_NE(r.err.find(message), std::string::npos) << r.err;
+  };
   const std::string rules = writeRules("ok.toml", kRules);
-  const auto noPerson = mimic::testing::runMimic(
-      "replay " + kVideo + " --headless --max-frames 2 --trace /dev/null --react " + rules,
-      "react_noperson");
-  EXPECT_NE(noPerson.exitCode, 0);
-  EXPECT_NE(noPerson.err.find("needs a person model (--person)"), std::string::npos) << noPerson.err;
-  const auto retarget = mimic::testing::runMimic(
-      "replay " + kVideo + " --person " + *model_ +
-          " --headless --max-frames 2 --trace /dev/null --drive retarget --react " + rules,
-      "react_retarget");
-  EXPECT_NE(retarget.exitCode, 0);
-  EXPECT_NE(retarget.err.find("needs the mimic drive"), std::string::npos) << retarget.err;
+  const std::string person = "--person " + *model_ + " ";
+  fails("--react " + rules, "react_noperson", "needs a person model (--person)");
+  fails(person + "--drive retarget --react " + rules, "react_retarget", "needs the mimic drive");
   const std::string typo = writeRules("typo.toml", "[[rule]]\nname = \"t\"\nlabel = \"sadnes\"\ntarget = \"joy\"\n");
-  const auto bad = mimic::testing::runMimic(
-      "replay " + kVideo + " --person " + *model_ + " --headless --max-frames 2 --trace /dev/null --react " + typo,
-      "react_typo");
-  EXPECT_NE(bad.exitCode, 0);
-  EXPECT_NE(bad.err.find(typo + ": rule 't': label: unknown label \"sadnes\""), std::string::npos) << bad.err;
+  fails(person + "--react " + typo, "react_typo", typo + ": rule 't': label: unknown label \"sadnes\"");
   const std::string key = writeRules("key.toml", "[[rule]]\nname = \"k\"\nlabel = \"joy\"\ntarget = \"joy\"\nwait = 1\n");
-  const auto badKey = mimic::testing::runMimic(
-      "replay " + kVideo + " --person " + *model_ + " --headless --max-frames 2 --trace /dev/null --react " + key,
-      "react_key");
-  EXPECT_NE(badKey.exitCode, 0);
-  EXPECT_NE(badKey.err.find(key + ":5: rule 'k': wait: unknown key"), std::string::npos) << badKey.err;
+  fails(person + "--react " + key, "react_key", key + ":5: rule 'k': wait: unknown key");
 }
 
 }  // namespace

@@ -46,16 +46,10 @@ TEST(AvatarDriver, WithAPersonModelMimicIsTheDefaultAndRetargetTakesOverFromItsP
   EXPECT_TRUE(d->supports(DriveMode::kRetarget));
   EXPECT_TRUE(d->supports(DriveMode::kLandmarks));
   d->setNoise(false);
-  const auto& labels = reader.model().labels;
-  const size_t joy = static_cast<size_t>(std::find(labels.begin(), labels.end(), "joy") - labels.begin());
-  ASSERT_LT(joy, labels.size());
-  const float a = reader.directionAngles()[joy];
   analysis::FaceFit face;
   face.status = analysis::FitStatus::kOk;
-  analysis::ExpressionReading r;
-  r.valid = true;
-  r.point = {std::cos(a), std::sin(a)};
-  r.radius = 1;
+  const analysis::ExpressionReading r = testing::joyReading();
+  ASSERT_TRUE(r.valid);
   int64_t now = 0;
   for (int i = 0; i < 50; ++i, now += 40000) {
     d->observe(face, r);

@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <memory>
 #include <span>
 #include <string>
@@ -79,6 +81,22 @@ inline analysis::FaceFit headFace(const ExpressionSolver& solver, std::span<cons
                                                         static_cast<float>(240 + 80 * p.y())));
   }
   return f;
+}
+
+// The reading of full joy on the synthetic person's disk (its planted joy direction, radius 1).
+inline analysis::ExpressionReading joyReading() {
+  const analysis::ExpressionReader& reader = syntheticReader();
+  const auto& labels = reader.model().labels;
+  const size_t joy = static_cast<size_t>(std::find(labels.begin(), labels.end(), "joy") - labels.begin());
+  EXPECT_LT(joy, labels.size()) << "the synthetic model plants a joy direction";
+  analysis::ExpressionReading r;
+  if (joy >= labels.size()) return r;
+  const float a = reader.directionAngles()[joy];
+  r.valid = true;
+  r.point = {std::cos(a), std::sin(a)};
+  r.radius = 1;
+  r.nearestDirection = static_cast<int>(joy);
+  return r;
 }
 
 }  // namespace mimic::avatar::testing

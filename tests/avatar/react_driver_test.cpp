@@ -41,17 +41,10 @@ target = [0.0, 0.0]
   reacting->setNoise(false);
   plain->setNoise(false);
 
-  const auto& labels = reader.model().labels;
-  const size_t joy = static_cast<size_t>(std::find(labels.begin(), labels.end(), "joy") - labels.begin());
-  ASSERT_LT(joy, labels.size());
-  const float a = reader.directionAngles()[joy];
   analysis::FaceFit face;
   face.status = analysis::FitStatus::kOk;
-  analysis::ExpressionReading r;
-  r.valid = true;
-  r.point = {std::cos(a), std::sin(a)};
-  r.radius = 1;
-  r.nearestDirection = static_cast<int>(joy);
+  const analysis::ExpressionReading r = testing::joyReading();
+  ASSERT_TRUE(r.valid);
   // Joy for 0.4 s (held + delay): the reacting driver mirrors it, as the plain one does.
   int64_t now = 0;
   for (; now < 400000; now += 40000) {

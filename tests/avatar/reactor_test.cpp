@@ -127,6 +127,21 @@ TEST(ReactRules, LabelsAreCheckedAgainstThePersonModel) {
   EXPECT_NE(notes[0].find("rule 'z' is off"), std::string::npos) << notes[0];
 }
 
+TEST(ReactRules, ALabelSeveralDirectionsHaveMatchesAnyAndAimsAtTheFirst) {
+  const std::vector<std::string> labels = {"joy", "sadness", "joy"};
+  auto rules = parseReactRules("[[rule]]\nname = \"j\"\nlabel = \"joy\"\ntarget = \"joy\"\n"
+                               "target_intensity = 0.5\n", "f.toml");
+  ASSERT_TRUE(rules);
+  std::vector<std::string> notes;
+  auto r = Reactor::create(*rules, labels, kAngles, &notes);
+  ASSERT_TRUE(r) << r.error().message;
+  ASSERT_EQ(notes.size(), 1u);
+  EXPECT_NE(notes[0].find("labels 2 directions: aiming at the first, d0"), std::string::npos) << notes[0];
+  EXPECT_EQ(r->decide(reading(2, 0.5f), 0).rule, 0);  // the second "joy" direction holds too
+  EXPECT_NEAR(r->decision().point.x, 0.5f, 1e-6f);    // aimed along d0 (0 degrees)
+  EXPECT_NEAR(r->decision().point.y, 0.0f, 1e-6f);
+}
+
 TEST(ReactRules, TheShippedExamplesParseAndResolve) {
   // The labels a Pexels-like calibration gives (sadness and joy among others).
   for (const char* file : {"mirror-mood.toml", "contrary.toml"}) {
@@ -222,28 +237,19 @@ TEST(Reactor, ADecidedReactionIsGivenEvenIfTheConditionStopsDuringTheDelay) {
 }
 
 TEST(Reactor, MinimumIntensityAndDiskRegion) {
-  Reactor r = reactor(R"(
-[[rule]]
-name = "strong joy"
-label = "joy"
-min_intensity = 0.5
-target = [0, 0.5]
+  const std::string region = R"(
 [[rule]]
 name = "left half, mid radius"
 angle = [90, 270]
 radius = [0.3, 0.6]
 target = [0.5, 0]
-)");
+)";
+  Reactor r = reactor("[[rule]]\nname = \"strong joy\"\nlabel = \"joy\"\nmin_intensity = 0.5\n"
+                      "target = [0, 0.5]\n" + region);
   EXPECT_LT(r.decide(reading(0, 0.4f), 0).rule, 0);
   EXPECT_EQ(r.decide(reading(0, 0.55f), 40 * kMs).rule, 0);
   EXPECT_NEAR(r.decision().point.y, 0.5f, 1e-6f);
-  Reactor q = reactor(R"(
-[[rule]]
-name = "left half, mid radius"
-angle = [90, 270]
-radius = [0.3, 0.6]
-target = [0.5, 0]
-)");
+  Reactor q = reactor(region);
   EXPECT_LT(q.decide(reading(1, 0.2f), 0).rule, 0);          // 120 deg, radius too small
   EXPECT_LT(q.decide(reading(1, 0.7f), 40 * kMs).rule, 0);   // radius too large
   EXPECT_LT(q.decide(reading(0, 0.5f), 80 * kMs).rule, 0);   // 0 deg: outside the angles

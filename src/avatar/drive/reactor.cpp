@@ -34,7 +34,9 @@ core::Result<Reactor> Reactor::create(const ReactRules& rules,
                                       std::span<const float> anglesRad,
                                       std::vector<std::string>* notes) {
   std::string known;
-  for (const std::string& l : labels) known += (known.empty() ? "" : ", ") + l;
+  for (size_t i = 0; i < labels.size(); ++i)
+    if (std::find(labels.begin(), labels.begin() + i, labels[i]) == labels.begin() + i)
+      known += (known.empty() ? "" : ", ") + labels[i];
   // The directions labelled `label`; an error for a label that is no emotion's either.
   auto directions = [&](const ReactRule& rule, const char* key, const std::string& label,
                         std::vector<int>& out) -> core::Result<void> {
@@ -69,7 +71,8 @@ core::Result<Reactor> Reactor::create(const ReactRules& rules,
         if (target.size() > 1 && notes)
           notes->push_back(rules.source + ": rule '" + in.name + "': target \"" + in.targetLabel +
                            "\" labels " + std::to_string(target.size()) +
-                           " directions: aiming at the first, d" + std::to_string(target[0]));
+                           " directions: aiming at the first, d" + std::to_string(target[0]) +
+                           " (`mimic label` renames the others; or give a disk point)");
         const float a = anglesRad[static_cast<size_t>(target[0])];
         out.target = {in.targetIntensity * std::cos(a), in.targetIntensity * std::sin(a)};
       }

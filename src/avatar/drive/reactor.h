@@ -37,7 +37,8 @@ class Reactor {
   // labels[i] and anglesRad[i]: direction i's label and disk angle (ExpressionReader::label,
   // directionAngles). Fails on a label no direction has unless it is one of the six basic
   // emotions' names (joy, sadness, surprise, fear, anger, disgust): such a rule cannot fire on
-  // this person model and is dropped, and `notes` (optional) says so.
+  // this person model and is dropped, and `notes` (optional) says so. A target label that
+  // several directions have aims at the first of them (noted).
   static core::Result<Reactor> create(const ReactRules& rules,
                                       std::span<const std::string> labels,
                                       std::span<const float> anglesRad,
