@@ -35,5 +35,6 @@ void registerDynamicsCommands(CLI::App& app, CommandContext& context);  // train
 void registerCalibrateCommands(CLI::App& app, CommandContext& context); // calibrate, inspect
 void registerTrackerCommands(CLI::App& app, CommandContext& context);   // eval-tracker
 void registerLabelCommands(CLI::App& app, CommandContext& context);     // label
+void registerExportCommands(CLI::App& app, CommandContext& context);    // export-gltf
 
 }  // namespace mimic::app

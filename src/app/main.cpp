@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   mimic::app::registerCalibrateCommands(app, context);
   mimic::app::registerTrackerCommands(app, context);
   mimic::app::registerLabelCommands(app, context);
+  mimic::app::registerExportCommands(app, context);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
