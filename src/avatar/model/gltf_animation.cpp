@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "avatar/model/arkit_names.h"
+#include "avatar/model/meshopt_decode.h"
 #include "core/atomic_file.h"
 
 namespace mimic::avatar {
@@ -326,6 +327,11 @@ core::Result<tinygltf::Model> loadGltfDocument(const std::string& path) {
   std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(file)),
                                    std::istreambuf_iterator<char>());
   if (bytes.empty()) return core::fail(path + ": the file is empty");
+  if (glbUsesMeshopt(bytes)) {  // tinygltf cannot read compressed views: written decoded
+    auto decoded = decodeMeshoptGlb(bytes, path);
+    if (!decoded) return std::unexpected(decoded.error());
+    bytes = std::move(*decoded);
+  }
   const auto slash = path.find_last_of('/');
   const std::string base = slash == std::string::npos ? "." : path.substr(0, slash);
   tinygltf::TinyGLTF gltf;

@@ -45,7 +45,8 @@ core::Result<AnimationSummary> addAnimation(tinygltf::Model& model, const Animat
                                             const std::string& name = "mimic");
 
 // Loads a .glb or .gltf keeping everything (skins, textures, animations, extensions): images are
-// not decoded; a .gltf's external images are moved into buffer 0 so the .glb is self-contained.
+// not decoded; a .gltf's external images are moved into buffer 0 so the .glb is self-contained;
+// an EXT_meshopt_compression .glb is decoded (meshopt_decode.h: written uncompressed).
 // Errors name the file: "<path>: not a loadable glTF file: <tinygltf's reason>".
 core::Result<tinygltf::Model> loadGltfDocument(const std::string& path);
 
