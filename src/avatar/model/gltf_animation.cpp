@@ -12,7 +12,7 @@
 #include <sstream>
 
 #include "avatar/model/arkit_names.h"
-#include "avatar/model/meshopt_decode.h"
+#include "avatar/model/gltf_read.h"
 #include "core/atomic_file.h"
 
 namespace mimic::avatar {
@@ -322,39 +322,13 @@ core::Result<AnimationSummary> addAnimation(tinygltf::Model& model, const Animat
 }
 
 core::Result<tinygltf::Model> loadGltfDocument(const std::string& path) {
-  std::ifstream file(path, std::ios::binary);
-  if (!file) return core::fail(path + ": cannot open the file");
-  std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(file)),
-                                   std::istreambuf_iterator<char>());
-  if (bytes.empty()) return core::fail(path + ": the file is empty");
-  if (glbUsesMeshopt(bytes)) {  // tinygltf cannot read compressed views: written decoded
-    auto decoded = decodeMeshoptGlb(bytes, path);
-    if (!decoded) return std::unexpected(decoded.error());
-    bytes = std::move(*decoded);
-  }
-  const auto slash = path.find_last_of('/');
-  const std::string base = slash == std::string::npos ? "." : path.substr(0, slash);
   tinygltf::TinyGLTF gltf;
   gltf.SetImageLoader(&noImageLoad, nullptr);
   tinygltf::Model m;
-  std::string err, warn;
-  bool ok = false;
-  try {  // tinygltf throws on some malformed files
-    if (bytes.size() >= 4 && std::memcmp(bytes.data(), "glTF", 4) == 0)
-      ok = gltf.LoadBinaryFromMemory(&m, &err, &warn, bytes.data(),
-                                     static_cast<unsigned>(bytes.size()), base);
-    else
-      ok = gltf.LoadASCIIFromString(&m, &err, &warn, reinterpret_cast<const char*>(bytes.data()),
-                                    static_cast<unsigned>(bytes.size()), base);
-  } catch (const std::exception& e) {
-    ok = false;
-    err = e.what();
-  }
-  if (!ok) {
-    while (!err.empty() && (err.back() == '\n' || err.back() == ' ')) err.pop_back();
-    for (auto& c : err) if (c == '\n') c = ';';
-    return core::fail(path + ": not a loadable glTF file: " + (err.empty() ? "unknown error" : err));
-  }
+  std::string warn;
+  if (auto read = readGltfFile(path, gltf, m, &warn); !read) return std::unexpected(read.error());
+  const auto slash = path.find_last_of('/');
+  const std::string base = slash == std::string::npos ? "." : path.substr(0, slash);
   if (!warn.empty()) spdlog::debug("{}: tinygltf: {}", path, warn);
   // A .gltf's external buffer 0 becomes the GLB's binary chunk (tinygltf loaded its bytes).
   if (!m.buffers.empty() && !m.buffers[0].uri.empty()) m.buffers[0].uri.clear();

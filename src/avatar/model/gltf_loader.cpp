@@ -8,7 +8,7 @@
 #include <set>
 
 #include "avatar/model/arkit_names.h"
-#include "avatar/model/meshopt_decode.h"
+#include "avatar/model/gltf_read.h"
 
 namespace mimic::avatar {
 namespace {
@@ -302,41 +302,11 @@ core::Result<void> convertMesh(const tinygltf::Model& m, int meshIndex, const Re
 }  // namespace
 
 core::Result<AvatarModel> loadGltf(const std::string& path) {
-  std::ifstream file(path, std::ios::binary);
-  if (!file) return core::fail(path + ": cannot open the file");
-  std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
-  if (bytes.empty()) return core::fail(path + ": the file is empty");
-
   tinygltf::TinyGLTF gltf;
   ImageLoaderState images;
   gltf.SetImageLoader(&loadImage, &images);
   tinygltf::Model m;
-  std::string err, warn;
-  bool ok = false;
-  const bool binary = bytes.size() >= 4 && std::memcmp(bytes.data(), "glTF", 4) == 0;
-  try {  // tinygltf throws on some malformed files (e.g. std::out_of_range, found by fuzz_gltf)
-  if (binary) {
-    if (glbUsesMeshopt(bytes)) {
-      auto decoded = decodeMeshoptGlb(bytes, path);
-      if (!decoded) return std::unexpected(decoded.error());
-      bytes = std::move(*decoded);
-    }
-    const auto slash = path.find_last_of('/');
-    const std::string base = slash == std::string::npos ? "." : path.substr(0, slash);
-    ok = gltf.LoadBinaryFromMemory(&m, &err, &warn, bytes.data(),
-                                   static_cast<unsigned>(bytes.size()), base);
-  } else {
-    ok = gltf.LoadASCIIFromFile(&m, &err, &warn, path);
-  }
-  } catch (const std::exception& e) {
-    ok = false;
-    err = e.what();
-  }
-  if (!ok) {
-    while (!err.empty() && (err.back() == '\n' || err.back() == ' ')) err.pop_back();
-    for (auto& c : err) if (c == '\n') c = ';';
-    return core::fail(path + ": not a loadable glTF file: " + (err.empty() ? "unknown error" : err));
-  }
+  if (auto read = readGltfFile(path, gltf, m); !read) return std::unexpected(read.error());
   for (const auto& ext : m.extensionsRequired)
     if (!kSupportedRequired.count(ext))
       return core::fail(path + ": requires glTF extension " + ext + ", which is not supported");
