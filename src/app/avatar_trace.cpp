@@ -39,12 +39,14 @@ core::Result<AvatarTrace> readAvatarTrace(const std::string& traceOrSession) {
     if (j.is_discarded()) return fail(i, "not JSON");
     if (!j.is_object()) return fail(i, "not a JSON object");
     auto ts = j.find("ts_us");
-    if (ts == j.end() || !ts->is_number_integer()) return fail(i, "ts_us missing or not an integer");
+    if (ts == j.end() || !ts->is_number_integer())
+      return fail(i, "ts_us missing or not an integer");
     auto av = j.find("avatar");
     if (av == j.end() || av->is_null()) return fail(i, "no avatar weights: replay with an avatar");
     if (!av->is_object()) return fail(i, "avatar is not an object");
     auto w = av->find("weights");
-    if (w == av->end() || !w->is_object()) return fail(i, "avatar.weights missing or not an object");
+    if (w == av->end() || !w->is_object())
+      return fail(i, "avatar.weights missing or not an object");
     auto h = av->find("head");
     avatar::HeadRotation head;
     if (h == av->end() || !h->is_object() || !number(*h, "yaw", head.yawDeg) ||
@@ -52,7 +54,8 @@ core::Result<AvatarTrace> readAvatarTrace(const std::string& traceOrSession) {
       return fail(i, "avatar.head missing or without numeric yaw, pitch, roll");
     if (t.timesUs.empty() && t.channels.empty()) {
       for (auto it = w->begin(); it != w->end(); ++it) t.channels.push_back(it.key());
-      if (auto d = av->find("drive"); d != av->end() && d->is_string()) out.drive = d->get<std::string>();
+      if (auto d = av->find("drive"); d != av->end() && d->is_string())
+        out.drive = d->get<std::string>();
     }
     row.assign(t.channels.size(), 0.0f);
     for (size_t c = 0; c < t.channels.size(); ++c) {

@@ -22,12 +22,12 @@
 namespace mimic::app {
 
 struct AvatarTrace {
-  std::string path;            // the trace file read
+  std::string path;  // the trace file read
   avatar::AnimationTrack track;
-  std::string drive;           // the first line's avatar.drive
-  int lines = 0;               // complete lines read
-  int droppedRepeats = 0;      // lines dropped: ts_us not after the previous kept line's
-  int64_t tornBytes = 0;       // bytes of a torn last line, not read
+  std::string drive;       // the first line's avatar.drive
+  int lines = 0;           // complete lines read
+  int droppedRepeats = 0;  // lines dropped: ts_us not after the previous kept line's
+  int64_t tornBytes = 0;   // bytes of a torn last line, not read
 };
 
 core::Result<AvatarTrace> readAvatarTrace(const std::string& traceOrSession);

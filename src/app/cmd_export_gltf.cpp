@@ -31,20 +31,25 @@ void runExport(const ExportArgs& a, CommandContext& context) {
               trace->path.c_str(), trace->track.timesUs.size(), s.durationS,
               trace->track.channels.size(), trace->drive.empty() ? "?" : trace->drive.c_str(),
               a.out.c_str());
-  std::printf("export-gltf: avatar %s: weights on %d node(s), %d morph target(s): %d by name, "
-              "%d by ARKit name, %d at the mesh's default weight; head rotation on node '%s'%s\n",
-              avatarName.c_str(), s.weightNodes, s.targets, s.targetsByName, s.targetsByArkit,
-              s.targetsDefault, s.headNode.c_str(),
-              s.headAdded ? " (added: the avatar has no head node)" : "");
+  std::printf(
+      "export-gltf: avatar %s: weights on %d node(s), %d morph target(s): %d by name, "
+      "%d by ARKit name, %d at the mesh's default weight; head rotation on node '%s'%s\n",
+      avatarName.c_str(), s.weightNodes, s.targets, s.targetsByName, s.targetsByArkit,
+      s.targetsDefault, s.headNode.c_str(),
+      s.headAdded ? " (added: the avatar has no head node)" : "");
   if (trace->droppedRepeats > 0)
-    std::printf("export-gltf: note: %d line(s) dropped: their ts_us was not after the previous "
-                "frame's (keys must be strictly increasing)\n", trace->droppedRepeats);
+    std::printf(
+        "export-gltf: note: %d line(s) dropped: their ts_us was not after the previous "
+        "frame's (keys must be strictly increasing)\n",
+        trace->droppedRepeats);
   if (trace->tornBytes > 0)
     std::printf("export-gltf: note: a torn last line (%lld bytes) was not read\n",
                 static_cast<long long>(trace->tornBytes));
   if (s.targets > 0 && s.targetsByName + s.targetsByArkit == 0)
-    std::printf("export-gltf: warning: no morph target of %s has a weight in the trace: pass the "
-                "run's avatar with --avatar\n", avatarName.c_str());
+    std::printf(
+        "export-gltf: warning: no morph target of %s has a weight in the trace: pass the "
+        "run's avatar with --avatar\n",
+        avatarName.c_str());
 }
 
 }  // namespace

@@ -124,8 +124,8 @@ TraceSeries readSeries(const std::string& path) {
     s.t.push_back((ts - t0) * 1e-6);
     s.weights.push_back(j.at("avatar").at("weights"));
     const auto& h = j.at("avatar").at("head");
-    s.head.push_back({h.at("yaw").get<double>(), h.at("pitch").get<double>(),
-                      h.at("roll").get<double>()});
+    s.head.push_back(
+        {h.at("yaw").get<double>(), h.at("pitch").get<double>(), h.at("roll").get<double>()});
   }
   return s;
 }
@@ -137,10 +137,11 @@ TEST(ExportGltf, BlenderImportsOneAnimationWithTheTraceWeightsAtFrame71) {
   constexpr int kFrame = 71;
   const std::string log = processTmp() + "/franck100_blender.log";
   const auto start = std::chrono::steady_clock::now();
-  const int rc = std::system(("blender -b --factory-startup --python " +
-                              std::string(MIMIC_SOURCE_DIR) + "/tests/tools/blender_import_gltf.py -- " +
-                              e.glb + " " + std::to_string(kFrame) + " >" + log + " 2>&1")
-                                 .c_str());
+  const int rc =
+      std::system(("blender -b --factory-startup --python " + std::string(MIMIC_SOURCE_DIR) +
+                   "/tests/tools/blender_import_gltf.py -- " + e.glb + " " +
+                   std::to_string(kFrame) + " >" + log + " 2>&1")
+                      .c_str());
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   std::printf("blender import took %.1f s\n", seconds);
@@ -212,7 +213,8 @@ std::string syntheticTrace(const std::string& name, const std::vector<int64_t>& 
     if (avatar) {
       nlohmann::json w = nlohmann::json::object();
       for (auto n : mimic::avatar::kArkitNames) w[std::string(n)] = 0.1 * f;
-      j["avatar"] = {{"drive", "landmarks"}, {"weights", w},
+      j["avatar"] = {{"drive", "landmarks"},
+                     {"weights", w},
                      {"head", {{"yaw", 5.0 * f}, {"pitch", 0.0}, {"roll", 0.0}}}};
     }
     out << j.dump() << "\n";
@@ -227,7 +229,8 @@ TEST(ExportGltf, BadInputIsAnErrorNamingTheFile) {
   auto r = runMimic("export-gltf " + noAvatar + " --out " + out, "gltf_no_avatar");
   EXPECT_NE(r.exitCode, 0);
   EXPECT_NE(r.err.find(noAvatar + ": line 1: no avatar weights: replay with an avatar"),
-            std::string::npos) << r.err;
+            std::string::npos)
+      << r.err;
 
   const std::string notJson = syntheticTrace("not_json.jsonl", {0}, true, "{oops\n");
   r = runMimic("export-gltf " + notJson + " --out " + out, "gltf_not_json");
@@ -237,7 +240,8 @@ TEST(ExportGltf, BadInputIsAnErrorNamingTheFile) {
   const std::string good = syntheticTrace("good.jsonl", {0, 33'333, 66'666});
   const std::string badAvatar = processTmp() + "/bad_avatar.glb";
   std::ofstream(badAvatar) << "glTF????";
-  r = runMimic("export-gltf " + good + " --avatar " + badAvatar + " --out " + out, "gltf_bad_avatar");
+  r = runMimic("export-gltf " + good + " --avatar " + badAvatar + " --out " + out,
+               "gltf_bad_avatar");
   EXPECT_NE(r.exitCode, 0);
   EXPECT_NE(r.err.find(badAvatar + ": not a loadable glTF file"), std::string::npos) << r.err;
 

@@ -3,7 +3,8 @@
 // weights at known frames in the mesh's target order (by name, by canonical ARKit name, else the
 // mesh's default), the head quaternion of a known yaw, times from 0 with min/max; the head
 // rotation is composed with a node's rest pose; an avatar without a head gets a "mimic_head" root.
-#include <glm/gtc/matrix_transform.hpp>
+#include "avatar/model/gltf_animation.h"
+
 #include <gtest/gtest.h>
 #include <tiny_gltf.h>
 
@@ -11,11 +12,11 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <glm/gtc/matrix_transform.hpp>
 
 #include "avatar/model/arkit_names.h"
 #include "avatar/model/default_head.h"
 #include "avatar/model/default_head_gltf.h"
-#include "avatar/model/gltf_animation.h"
 
 namespace mimic::avatar {
 namespace {
@@ -132,7 +133,8 @@ TEST(GltfAnimation, HeadQuaternionComposesLikeTheRenderer) {
   const double x = r[0], y = r[1], z = r[2], w = r[3];
   // Rotate (0, 1, 0) by the quaternion: v' = v + 2w(u x v) + 2u x (u x v), u = (x, y, z).
   const double uxv[3] = {-z, 0, x};  // u x (0,1,0)
-  const double uxuxv[3] = {y * uxv[2] - z * uxv[1], z * uxv[0] - x * uxv[2], x * uxv[1] - y * uxv[0]};
+  const double uxuxv[3] = {y * uxv[2] - z * uxv[1], z * uxv[0] - x * uxv[2],
+                           x * uxv[1] - y * uxv[0]};
   const double v[3] = {2 * w * uxv[0] + 2 * uxuxv[0], 1 + 2 * w * uxv[1] + 2 * uxuxv[1],
                        2 * w * uxv[2] + 2 * uxuxv[2]};
   EXPECT_NEAR(v[0], 0.0, 1e-9);
@@ -142,8 +144,8 @@ TEST(GltfAnimation, HeadQuaternionComposesLikeTheRenderer) {
 
 TEST(GltfAnimation, HeadQuaternionIsTheRenderersHeadMatrix) {
   // The matrix render/gl/avatar_renderer.cpp builds from a HeadRotation, step for step.
-  for (const HeadRotation h : {HeadRotation{25, -12, 7}, HeadRotation{-40, 20, -15},
-                               HeadRotation{3, 30, 60}}) {
+  for (const HeadRotation h :
+       {HeadRotation{25, -12, 7}, HeadRotation{-40, 20, -15}, HeadRotation{3, 30, 60}}) {
     glm::mat4 r(1);
     r = glm::rotate(r, glm::radians(h.yawDeg), glm::vec3(0, 1, 0));
     r = glm::rotate(r, glm::radians(h.pitchDeg), glm::vec3(1, 0, 0));

@@ -127,7 +127,8 @@ Eigen::Quaterniond restRotation(const tinygltf::Node& n) {
     return Eigen::Quaterniond(r).normalized();
   }
   if (n.rotation.size() == 4)
-    return Eigen::Quaterniond(n.rotation[3], n.rotation[0], n.rotation[1], n.rotation[2]).normalized();
+    return Eigen::Quaterniond(n.rotation[3], n.rotation[0], n.rotation[1], n.rotation[2])
+        .normalized();
   return Eigen::Quaterniond::Identity();
 }
 
@@ -174,8 +175,10 @@ int addHeadRoot(tinygltf::Model& m) {
     m.scenes.push_back(s);
     m.defaultScene = 0;
   }
-  auto& scene = m.scenes[m.defaultScene >= 0 && static_cast<size_t>(m.defaultScene) < m.scenes.size()
-                             ? m.defaultScene : 0];
+  auto& scene =
+      m.scenes[m.defaultScene >= 0 && static_cast<size_t>(m.defaultScene) < m.scenes.size()
+                   ? m.defaultScene
+                   : 0];
   tinygltf::Node root;
   root.name = "mimic_head";
   root.children = scene.nodes;
@@ -276,8 +279,10 @@ core::Result<AnimationSummary> addAnimation(tinygltf::Model& model, const Animat
       std::vector<float> out(frames * count);
       for (size_t f = 0; f < frames; ++f)
         for (size_t t = 0; t < count; ++t)
-          out[f * count + t] = source[t] >= 0 ? track.weights[f * channels + source[t]] : defaults[t];
-      it = meshOutput.emplace(mi, addFloatAccessor(model, out, TINYGLTF_TYPE_SCALAR, 1, false)).first;
+          out[f * count + t] =
+              source[t] >= 0 ? track.weights[f * channels + source[t]] : defaults[t];
+      it = meshOutput.emplace(mi, addFloatAccessor(model, out, TINYGLTF_TYPE_SCALAR, 1, false))
+               .first;
     }
     tinygltf::AnimationChannel ch;
     ch.sampler = addSampler(it->second);

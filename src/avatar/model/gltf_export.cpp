@@ -7,8 +7,8 @@
 namespace mimic::avatar {
 
 core::Result<AnimationSummary> exportGltfAnimation(const AnimationTrack& track,
-                                                  const std::string& avatarPath,
-                                                  const std::string& outPath) {
+                                                   const std::string& avatarPath,
+                                                   const std::string& outPath) {
   tinygltf::Model model;
   if (avatarPath.empty()) {
     model = defaultHeadGltf(buildDefaultHead(), "mimic export-gltf");

@@ -24,18 +24,18 @@ struct AnimationTrack {
 };
 
 struct AnimationSummary {
-  int weightNodes = 0;      // nodes given a weights channel
-  int targets = 0;          // morph targets of the animated meshes (each mesh once)
-  int targetsByName = 0;    // matched a channel by its name
-  int targetsByArkit = 0;   // matched by canonical ARKit name
-  int targetsDefault = 0;   // no channel: kept at the mesh's default weight
-  std::string headNode;     // the node whose rotation is animated
-  bool headAdded = false;   // it is the new root "mimic_head"
-  double durationS = 0;     // last key time
+  int weightNodes = 0;     // nodes given a weights channel
+  int targets = 0;         // morph targets of the animated meshes (each mesh once)
+  int targetsByName = 0;   // matched a channel by its name
+  int targetsByArkit = 0;  // matched by canonical ARKit name
+  int targetsDefault = 0;  // no channel: kept at the mesh's default weight
+  std::string headNode;    // the node whose rotation is animated
+  bool headAdded = false;  // it is the new root "mimic_head"
+  double durationS = 0;    // last key time
 };
 
 core::Result<AnimationSummary> exportGltfAnimation(const AnimationTrack& track,
-                                                  const std::string& avatarPath,
-                                                  const std::string& outPath);
+                                                   const std::string& avatarPath,
+                                                   const std::string& outPath);
 
 }  // namespace mimic::avatar

@@ -12,7 +12,8 @@ core::Result<void> readGltfFile(const std::string& path, tinygltf::TinyGLTF& glt
                                 tinygltf::Model& model, std::string* warnOut) {
   std::ifstream file(path, std::ios::binary);
   if (!file) return core::fail(path + ": cannot open the file");
-  std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
+  std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(file)),
+                             std::istreambuf_iterator<char>());
   if (bytes.empty()) return core::fail(path + ": the file is empty");
   const auto slash = path.find_last_of('/');
   const std::string base = slash == std::string::npos ? "." : path.substr(0, slash);
@@ -29,8 +30,9 @@ core::Result<void> readGltfFile(const std::string& path, tinygltf::TinyGLTF& glt
       ok = gltf.LoadBinaryFromMemory(&model, &err, &warn, bytes.data(),
                                      static_cast<unsigned>(bytes.size()), base);
     } else {
-      ok = gltf.LoadASCIIFromString(&model, &err, &warn, reinterpret_cast<const char*>(bytes.data()),
-                                    static_cast<unsigned>(bytes.size()), base);
+      ok =
+          gltf.LoadASCIIFromString(&model, &err, &warn, reinterpret_cast<const char*>(bytes.data()),
+                                   static_cast<unsigned>(bytes.size()), base);
     }
   } catch (const std::exception& e) {
     ok = false;
@@ -39,8 +41,10 @@ core::Result<void> readGltfFile(const std::string& path, tinygltf::TinyGLTF& glt
   if (warnOut) *warnOut = warn;
   if (!ok) {
     while (!err.empty() && (err.back() == '\n' || err.back() == ' ')) err.pop_back();
-    for (auto& c : err) if (c == '\n') c = ';';
-    return core::fail(path + ": not a loadable glTF file: " + (err.empty() ? "unknown error" : err));
+    for (auto& c : err)
+      if (c == '\n') c = ';';
+    return core::fail(path +
+                      ": not a loadable glTF file: " + (err.empty() ? "unknown error" : err));
   }
   return {};
 }
