@@ -178,5 +178,51 @@ TEST(PersonModelFixture, Version3FileLoadsWithTheValuesItWasWrittenFrom) {
   EXPECT_EQ(m.motionDynamics, kDynamicsText);
 }
 
+
+// The fuzzer's version-4 seed (fuzz/corpus/fuzz_person_model/person_model_v4.mimicpm): the tiny
+// model with the 2.5D parts version 4 added (a 3D shape model of the 68 points, the fitter's
+// gate and residual median, pose-free), so fuzz_person_model starts from a file that reaches the
+// v4 reader's 3D-shape code. MIMIC_WRITE_FIXTURES=1 writes it with the current writer (it is a
+// seed, not a compatibility fixture: rewritten when the format moves on); otherwise it must load
+// as a version-4 model with those parts.
+PersonModel tinyModelV4() {
+  PersonModel m = tinyModel();
+  m.sourceVideo = "synthetic_v4.mp4";
+  m.shape3d.mean.resize(204);
+  for (int i = 0; i < 204; ++i) m.shape3d.mean[i] = 0.01f * static_cast<float>(i % 68) - 0.3f;
+  m.shape3d.modes = Eigen::MatrixXf::Zero(204, 2);
+  m.shape3d.modes(0, 0) = 1;
+  m.shape3d.modes(2, 1) = 1;
+  m.shape3d.variances = vector({2.f, 1.f});
+  m.poseFree = true;
+  m.fitGate = 0.3f;
+  m.fitResidualMedian = 0.1f;
+  return m;
+}
+
+TEST(PersonModelFixture, Version4FuzzSeedLoadsWithItsShapeModel) {
+  const std::string seed =
+      std::string(MIMIC_SOURCE_DIR) + "/fuzz/corpus/fuzz_person_model/person_model_v4.mimicpm";
+  if (const char* w = std::getenv("MIMIC_WRITE_FIXTURES"); w && std::string(w) == "1")
+    ASSERT_TRUE(savePersonModel(tinyModelV4(), seed).has_value());
+  std::ifstream in(seed, std::ios::binary);
+  const std::vector<char> bytes{std::istreambuf_iterator<char>(in), {}};
+  ASSERT_GT(bytes.size(), 24u) << seed;
+  uint32_t version;
+  std::memcpy(&version, bytes.data() + 8, 4);
+  EXPECT_EQ(version, 4u);
+  auto loaded = loadPersonModel(seed);
+  ASSERT_TRUE(loaded.has_value()) << loaded.error().message;
+  const PersonModel want = tinyModelV4();
+  ASSERT_TRUE(loaded->hasShapeModel());
+  EXPECT_TRUE(loaded->shape3d.mean.isApprox(want.shape3d.mean));
+  EXPECT_TRUE(loaded->shape3d.modes.isApprox(want.shape3d.modes));
+  EXPECT_TRUE(loaded->shape3d.variances.isApprox(want.shape3d.variances));
+  EXPECT_TRUE(loaded->poseFree);
+  EXPECT_FLOAT_EQ(loaded->fitGate, 0.3f);
+  EXPECT_FLOAT_EQ(loaded->fitResidualMedian, 0.1f);
+  EXPECT_EQ(loaded->sourceVideo, "synthetic_v4.mp4");
+}
+
 }  // namespace
 }  // namespace mimic::analysis
