@@ -119,6 +119,21 @@ TEST(LandmarkFile, EachBadInputIsNamedWithItsFileAndEntry) {
   EXPECT_EQ(missing.error().message, "/nonexistent/x.json: cannot read landmark file");
 }
 
+// Found by fuzz_landmark_file (fuzz/corpus/fuzz_landmark_file/regression-number-overflow.json):
+// a number too large for a double made the reader's second parse throw out_of_range, which it
+// did not catch (only parse_error): the program terminated. Now it is an error like any other.
+TEST(LandmarkFileRegression, ANumberTooLargeForADoubleIsNotValidJson) {
+  const std::string huge = errorOf("{\"format\": \"mimic.avatar_landmarks\", \"version\": 1E400}");
+  EXPECT_EQ(huge.rfind("x.landmarks.json: not valid JSON (", 0), 0u) << huge;
+  EXPECT_NE(huge.find("number overflow"), std::string::npos) << huge;
+  std::ifstream in(std::string(MIMIC_SOURCE_DIR) +
+                       "/fuzz/corpus/fuzz_landmark_file/regression-number-overflow.json",
+                   std::ios::binary);
+  const std::string crash{std::istreambuf_iterator<char>(in), {}};
+  ASSERT_FALSE(crash.empty());
+  EXPECT_EQ(errorOf(crash).rfind("x.landmarks.json: not valid JSON (", 0), 0u) << errorOf(crash);
+}
+
 TEST(LandmarkFile, SidecarPathAndContentHash) {
   EXPECT_EQ(sidecarPathFor("heads/anna.glb"), "heads/anna.landmarks.json");
   EXPECT_EQ(sidecarPathFor("anna.gltf"), "anna.landmarks.json");

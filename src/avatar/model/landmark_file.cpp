@@ -86,7 +86,9 @@ core::Result<LandmarkFile> parseLandmarkFile(const std::string& text, const std:
     try {
       const nlohmann::json again = nlohmann::json::parse(text);
       (void)again;
-    } catch (const nlohmann::json::parse_error& e) {
+    } catch (const nlohmann::json::exception& e) {
+      // parse_error for bad syntax, out_of_range for a number too large for a double
+      // ("1E400": found by fuzz_landmark_file; catching only parse_error let it terminate).
       reason = e.what();
     }
     return core::fail(name + ": not valid JSON (" + reason + ")");
