@@ -33,7 +33,7 @@ core::Result<void> MainThread::open() {
     if (trace_) trace_->setAvatarChannels(rig_->channelNames);
   }
   if (rig_ && options_.outputs.any()) {
-    auto sinks = makeSinks(options_.outputs, rig_->model, reader_);
+    auto sinks = makeSinks(options_.outputs);
     if (!sinks) return std::unexpected(sinks.error());
     sinks_ = std::move(*sinks);
     arkit_.emplace(rig_->model.channels);

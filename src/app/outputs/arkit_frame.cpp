@@ -7,10 +7,8 @@ namespace mimic::app {
 ArkitFrame::ArkitFrame(const std::vector<avatar::MorphChannel>& channels) {
   channelOf_.fill(-1);
   for (size_t c = 0; c < channels.size(); ++c) {
-    const std::string& arkit = channels[c].arkit;
-    if (arkit.empty()) continue;
-    for (size_t k = 0; k < avatar::kArkitNames.size(); ++k)
-      if (avatar::kArkitNames[k] == arkit && channelOf_[k] < 0) channelOf_[k] = static_cast<int>(c);
+    const int k = avatar::arkitIndex(channels[c].arkit);  // -1 for "" (not an ARKit channel)
+    if (k >= 0 && channelOf_[k] < 0) channelOf_[k] = static_cast<int>(c);
   }
   for (size_t k = 0; k < avatar::kArkitNames.size(); ++k)
     if (channelOf_[k] < 0) missing_.emplace_back(avatar::kArkitNames[k]);

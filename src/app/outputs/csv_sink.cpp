@@ -76,10 +76,8 @@ core::Result<std::unique_ptr<CsvSink>> CsvSink::open(const std::string& path) {
   std::unique_ptr<CsvSink> sink(new CsvSink(std::move(*file), "CSV " + path));
   for (size_t c = 0; c < kLiveLinkFaceColumns.size(); ++c) {
     const auto arkit = avatar::canonicalArkitName(kLiveLinkFaceColumns[c]);
-    int index = -1;
-    for (size_t k = 0; arkit && k < avatar::kArkitNames.size(); ++k)
-      if (avatar::kArkitNames[k] == *arkit) index = static_cast<int>(k);
-    sink->arkitIndex_[c] = index;  // every column is an ARKit name (csv_sink_test holds it)
+    // Every column is an ARKit name (csv_export_test holds it).
+    sink->arkitIndex_[c] = arkit ? avatar::arkitIndex(*arkit) : -1;
   }
   if (auto ok = sink->file_.append(liveLinkFaceHeader() + "\n"); !ok)
     return std::unexpected(ok.error());

@@ -5,11 +5,7 @@
 
 namespace mimic::app {
 
-core::Result<std::vector<std::unique_ptr<PoseSink>>> makeSinks(
-    const OutputOptions& options, const avatar::AvatarModel& avatar,
-    const analysis::ExpressionReader* reader) {
-  (void)avatar;
-  (void)reader;
+core::Result<std::vector<std::unique_ptr<PoseSink>>> makeSinks(const OutputOptions& options) {
   std::vector<std::unique_ptr<PoseSink>> sinks;
   if (!options.vmc.empty()) {
     auto vmc = VmcSink::open(options.vmc);

@@ -12,9 +12,9 @@ namespace {
 
 // kArkitNames index of an ARKit name, at compile time (a misspelt name does not compile).
 consteval size_t at(std::string_view name) {
-  for (size_t k = 0; k < avatar::kArkitNames.size(); ++k)
-    if (avatar::kArkitNames[k] == name) return k;
-  throw "not an ARKit name";
+  const int k = avatar::arkitIndex(name);
+  if (k < 0) throw "not an ARKit name";
+  return static_cast<size_t>(k);
 }
 
 float unit(float v) { return std::isfinite(v) ? std::clamp(v, 0.f, 1.f) : 0.f; }

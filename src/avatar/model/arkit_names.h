@@ -29,6 +29,14 @@ inline constexpr std::array<std::string_view, 52> kArkitNames = {
     "mouthUpperUpRight",   "noseSneerLeft",       "noseSneerRight",      "tongueOut",
 };
 
+// The index of a canonical ARKit name ("eyeBlinkLeft", as canonicalArkitName returns it) in
+// kArkitNames, or -1. constexpr: a constant name is checked at compile time where it is used so.
+constexpr int arkitIndex(std::string_view canonical) {
+  for (size_t k = 0; k < kArkitNames.size(); ++k)
+    if (kArkitNames[k] == canonical) return static_cast<int>(k);
+  return -1;
+}
+
 // The canonical ARKit name for `name`, or nullopt when it is not an ARKit blendshape.
 std::optional<std::string> canonicalArkitName(std::string_view name);
 
