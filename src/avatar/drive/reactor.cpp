@@ -4,14 +4,14 @@
 #include <cmath>
 #include <numbers>
 
+#include "avatar/retarget/emfacs_labels.h"
+
 namespace mimic::avatar {
 namespace {
 
 constexpr float kTwoPi = 2.0f * std::numbers::pi_v<float>;
-constexpr const char* kEmotions[] = {"joy", "sadness", "surprise", "fear", "anger", "disgust"};
-
 bool isEmotion(const std::string& label) {
-  return std::find(std::begin(kEmotions), std::end(kEmotions), label) != std::end(kEmotions);
+  return std::find(kEmfacsEmotions.begin(), kEmfacsEmotions.end(), label) != kEmfacsEmotions.end();
 }
 
 float wrap(float a) {  // into [0, 2 pi)

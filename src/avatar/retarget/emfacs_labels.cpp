@@ -20,6 +20,7 @@ const std::array<Prototype, 6> kPrototypes = {{
     {"anger", {"browDown", "eyeWide", "eyeSquint", "mouthPress"}},
     {"disgust", {"noseSneer", "mouthFrown", "mouthLowerDown"}},
 }};
+static_assert(kPrototypes.size() == kEmfacsEmotions.size());
 
 bool inPrototype(const Prototype& p, const std::string& arkit) {
   for (const char* s : p.shapes) {

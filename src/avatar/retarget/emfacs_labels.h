@@ -13,13 +13,19 @@
 // Pure functions.
 #pragma once
 
+#include <array>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "avatar/model/avatar_model.h"
 
 namespace mimic::avatar {
+
+// The six emotions the prototypes read, in their order: the labels a direction can get from them.
+inline constexpr std::array<std::string_view, 6> kEmfacsEmotions = {"joy",   "sadness", "surprise",
+                                                                   "fear",  "anger",   "disgust"};
 
 struct EmotionScore {
   std::string emotion;  // "joy", "sadness", "surprise", "fear", "anger", "disgust"
