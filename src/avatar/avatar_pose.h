@@ -9,6 +9,7 @@
 // renderer converts to radians where it builds its matrices.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <string_view>
 #include <vector>
@@ -22,6 +23,12 @@ const char* toString(DriveMode mode);  // "mimic", "retarget", "landmarks"
 struct HeadRotation {
   float yawDeg = 0, pitchDeg = 0, rollDeg = 0;
 };
+
+// The rotation as a quaternion (x, y, z, w) in the renderer's frame: Ry(yaw) Rx(pitch) Rz(roll)
+// (avatar_pose.cpp). glTF's frame is the same (+Y up, the face along +Z): the exported head
+// animation (model/gltf_animation.h) keys it; the VMC output (app/outputs/vmc_sink.h) reflects it
+// into Unity's left-handed frame.
+std::array<double, 4> headQuaternion(const HeadRotation& head);
 
 struct AvatarPose {
   int64_t timestampUs = 0;     // the display instant the pose was stepped to (driver's clock)

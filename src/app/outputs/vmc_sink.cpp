@@ -24,14 +24,6 @@ core::Error addressError(std::string_view text, const std::string& what) {
   return core::Error{"--vmc '" + std::string(text) + "': " + what};
 }
 
-// Hamilton product of quaternions stored (x, y, z, w).
-std::array<double, 4> multiply(const std::array<double, 4>& a, const std::array<double, 4>& b) {
-  return {a[3] * b[0] + a[0] * b[3] + a[1] * b[2] - a[2] * b[1],
-          a[3] * b[1] - a[0] * b[2] + a[1] * b[3] + a[2] * b[0],
-          a[3] * b[2] + a[0] * b[1] - a[1] * b[0] + a[2] * b[3],
-          a[3] * b[3] - a[0] * b[0] - a[1] * b[1] - a[2] * b[2]};
-}
-
 constexpr size_t kBundleHeaderBytes = 16;  // "#bundle\0" and the 8-byte time tag
 
 }  // namespace
@@ -75,13 +67,7 @@ core::Result<VmcAddress> parseVmcAddress(std::string_view text) {
 }
 
 std::array<float, 4> unityHeadQuaternion(const avatar::HeadRotation& head) {
-  constexpr double kHalfRad = 3.14159265358979323846 / 360.0;
-  const double y = head.yawDeg * kHalfRad, p = head.pitchDeg * kHalfRad, r = head.rollDeg * kHalfRad;
-  // R_mimic = Ry(yaw) Rx(pitch) Rz(roll), as quaternions in the same order.
-  const std::array<double, 4> qYaw{0, std::sin(y), 0, std::cos(y)};
-  const std::array<double, 4> qPitch{std::sin(p), 0, 0, std::cos(p)};
-  const std::array<double, 4> qRoll{0, 0, std::sin(r), std::cos(r)};
-  const std::array<double, 4> q = multiply(multiply(qYaw, qPitch), qRoll);
+  const std::array<double, 4> q = avatar::headQuaternion(head);  // R_mimic = Ry Rx Rz
   // S R S with S = diag(-1, 1, 1): the axis becomes S axis and the angle flips sign.
   return {static_cast<float>(q[0]), static_cast<float>(-q[1]), static_cast<float>(-q[2]),
           static_cast<float>(q[3])};

@@ -18,8 +18,6 @@
 namespace mimic::avatar {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-
 std::string lower(std::string s) {
   for (auto& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   return s;
@@ -208,14 +206,6 @@ std::string mimeFor(const std::string& uri) {
 }
 
 }  // namespace
-
-std::array<double, 4> headQuaternion(const HeadRotation& head) {
-  const double d = kPi / 180.0;
-  const Eigen::Quaterniond q = Eigen::AngleAxisd(head.yawDeg * d, Eigen::Vector3d::UnitY()) *
-                               Eigen::AngleAxisd(head.pitchDeg * d, Eigen::Vector3d::UnitX()) *
-                               Eigen::AngleAxisd(head.rollDeg * d, Eigen::Vector3d::UnitZ());
-  return {q.x(), q.y(), q.z(), q.w()};
-}
 
 core::Result<AnimationSummary> addAnimation(tinygltf::Model& model, const AnimationTrack& track,
                                             const std::string& name) {

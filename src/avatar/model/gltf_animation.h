@@ -37,8 +37,7 @@
 
 namespace mimic::avatar {
 
-// The glTF quaternion (x, y, z, w) of the renderer's head rotation.
-std::array<double, 4> headQuaternion(const HeadRotation& head);
+// The glTF quaternion of the renderer's head rotation: avatar::headQuaternion (avatar_pose.h).
 
 // Adds one animation named `name` (keys at (timesUs - timesUs[0]) / 1e6 s).
 core::Result<AnimationSummary> addAnimation(tinygltf::Model& model, const AnimationTrack& track,
