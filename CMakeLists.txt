@@ -27,10 +27,8 @@ if(MIMIC_FUZZ)
                       -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
-# The sanitizer trees keep line tables only (-g1, after the build type's -g): reports name files
-# and lines, and the whole tree compiles a quarter to a third faster than with full -g.
 if(MIMIC_ASAN)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined -g1)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
 # clang 16-18 implement what libstdc++ 12's <expected> needs (P0848) but still announce
@@ -46,11 +44,13 @@ if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   unset(CMAKE_REQUIRED_FLAGS)
 endif()
 if(MIMIC_TSAN)
-  add_compile_options(-fsanitize=thread -g1)
+  add_compile_options(-fsanitize=thread)
   add_link_options(-fsanitize=thread)
 endif()
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+# Debug info (MIMIC_DEBUG_INFO, line tables by default) and precompiled headers (MIMIC_PCH).
+include(${CMAKE_SOURCE_DIR}/cmake/MimicBuild.cmake)
 
 # All dependencies come from Debian packages (see scripts/setup).
 find_package(Threads REQUIRED)

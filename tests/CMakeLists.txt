@@ -14,6 +14,7 @@ function(mimic_module_tests module)
   endif()
   set(target mimic_tests_${module})
   add_executable(${target} ${sources})
+  mimic_precompile(${target} gtest/gtest.h gmock/gmock.h opencv2/core.hpp Eigen/Core vector string)
   target_link_libraries(${target} PRIVATE ${arg_UNPARSED_ARGUMENTS} GTest::gtest GTest::gmock GTest::gtest_main)
   target_compile_definitions(${target} PRIVATE ${MIMIC_TEST_DEFS}
                              MIMIC_BINARY="$<TARGET_FILE:mimic>")

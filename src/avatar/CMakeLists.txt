@@ -9,6 +9,7 @@
 file(GLOB MIMIC_AVATAR_MOTION_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/motion/*.cpp)
 add_library(mimic_avatar_motion STATIC ${MIMIC_AVATAR_MOTION_SOURCES})
 add_library(mimic::avatar_motion ALIAS mimic_avatar_motion)
+mimic_precompile(mimic_avatar_motion Eigen/Dense nlohmann/json.hpp vector string)
 target_link_libraries(mimic_avatar_motion PUBLIC mimic::analysis mimic::core Eigen3::Eigen
                       nlohmann_json::nlohmann_json)
 
@@ -16,12 +17,14 @@ file(GLOB MIMIC_AVATAR_LEARNING_SOURCES CONFIGURE_DEPENDS
      ${CMAKE_CURRENT_SOURCE_DIR}/learning/*.cpp)
 add_library(mimic_avatar_learning STATIC ${MIMIC_AVATAR_LEARNING_SOURCES})
 add_library(mimic::avatar_learning ALIAS mimic_avatar_learning)
+mimic_precompile(mimic_avatar_learning Eigen/Dense nlohmann/json.hpp vector string)
 target_link_libraries(mimic_avatar_learning PUBLIC mimic::avatar_motion)
 
 file(GLOB_RECURSE MIMIC_AVATAR_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 list(FILTER MIMIC_AVATAR_SOURCES EXCLUDE REGEX "^${CMAKE_CURRENT_SOURCE_DIR}/(motion|learning)/")
 if(MIMIC_AVATAR_SOURCES)
   add_library(mimic_avatar STATIC ${MIMIC_AVATAR_SOURCES})
+  mimic_precompile(mimic_avatar Eigen/Dense nlohmann/json.hpp opencv2/core.hpp vector string)
 else()
   add_library(mimic_avatar INTERFACE)
 endif()
