@@ -38,7 +38,7 @@ struct PresenterOptions {
   bool window = false;
   std::string title = "mimic";
   std::string outPath;      // composed video, optional
-  std::string codec = "mp4v";
+  std::string codec = "auto";  // render::openVideoFileSink: "auto" or a FourCC
   double fps = 25;          // of the output video
   std::string source;       // for the HUD
 };

@@ -37,7 +37,8 @@ struct TrackerConfig {
 
 struct OutputConfig {
   std::string recordingsDir = "recordings";
-  std::string codec = "mp4v";  // FourCC for headless video output
+  // Headless video output: "auto" (H.264 where an encoder exists, else MPEG-4 Part 2) or a FourCC
+  std::string codec = "auto";
 };
 
 struct Config {

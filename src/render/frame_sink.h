@@ -10,6 +10,7 @@
 #include <opencv2/core/mat.hpp>
 #include <opencv2/core/types.hpp>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "core/error.h"
@@ -37,10 +38,21 @@ class FrameSink {
   virtual core::Result<void> finish() = 0;
 };
 
-// Encodes images to `path` (container from the extension, codec from `fourcc`, e.g. "mp4v").
-core::Result<std::unique_ptr<FrameSink>> openVideoFileSink(const std::string& path,
-                                                           const std::string& fourcc, double fps,
-                                                           cv::Size size);
+// The codec "auto" asks for: H.264 (plays in browsers, a fraction of MPEG-4 Part 2's size).
+inline constexpr std::string_view kAutoCodecFirst = "avc1";
+// What "auto" writes when OpenCV's FFmpeg backend has no encoder for the first choice.
+inline constexpr std::string_view kAutoCodecFallback = "mp4v";
+
+// Encodes images to `path` (container from the extension). `codec` is a FourCC ("avc1",
+// "mp4v", "FFV1", ...) or "auto": `autoFirst` where the encoder opens, else `autoFallback`
+// with one warning naming both. An explicit codec that cannot open is an error naming it.
+// Images of odd width or height are padded to even ones by repeating the last column/row
+// (H.264 and MPEG-4 encode 4:2:0 chroma; OpenCV would crop them); every image shown is one
+// frame of the file.
+core::Result<std::unique_ptr<FrameSink>> openVideoFileSink(
+    const std::string& path, const std::string& codec, double fps, cv::Size size,
+    std::string_view autoFirst = kAutoCodecFirst,
+    std::string_view autoFallback = kAutoCodecFallback);
 
 // Opens a GLFW window (OpenGL 3.3 core) that displays the images scaled to fit (letterboxed).
 // Escape closes it; typed characters and left-button mouse events become InputEvents.
