@@ -12,6 +12,7 @@
 #include <opencv2/videoio.hpp>
 #include <vector>
 
+#include "../render/ffprobe.h"
 #include "run_binary.h"
 
 namespace mimic::testing {
@@ -80,6 +81,11 @@ TEST_F(ReplaySmile, WritesA72FrameComposedVideo) {
   cv::Size size;
   EXPECT_EQ(countFrames(kTmp + "/smile.mp4", &size), 72);
   EXPECT_EQ(size, cv::Size(1280, 720)) << "the composed view, --view-size default";
+  // output.codec's default "auto": H.264 where the FFmpeg backend has an encoder (libx264 on
+  // Debian), every frame in the file as ffprobe decodes it.
+  const ProbedVideo probed = probeVideo(kTmp + "/smile.mp4");
+  EXPECT_EQ(probed.codec, "h264") << probed.raw;
+  EXPECT_EQ(probed.frames, 72) << probed.raw;
   EXPECT_FALSE(fs::exists(kTmp + "/.smile.partial.mp4"));
   EXPECT_NE(result_.err.find("wrote video"), std::string::npos);
 }
@@ -95,7 +101,7 @@ TEST_F(ReplaySmile, ComposedViewShowsTheCameraLeftAndTheAvatarRight) {
   }
   // Camera panel: the 640x360 source letterboxed into the 640x720 left half (rows 180..539).
   // Away from the face (landmark mesh) and the disk inset, it is the source frame, up to the
-  // MPEG-4 encoding (mean abs difference a few grey levels; a wrong placement gives >30).
+  // lossy encoding (mean abs difference a few grey levels; a wrong placement gives >30).
   const cv::Rect strip(0, 0, 200, 280);  // top-left of the frame: door and wall
   cv::Mat a = view(cameraPanelRect())(strip), b = frame(strip);
   EXPECT_LT(cv::norm(a, b, cv::NORM_L1) / (a.total() * 3), 8.0);
