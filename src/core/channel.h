@@ -4,8 +4,9 @@
 //
 // Thread safety: every member function may be called from any thread concurrently.
 // Guarantees: items come out in the order they went in; an item accepted by push() is either
-// delivered by pop() or counted in dropped() (mailbox only); after close(), push() refuses
-// new items and pop() still delivers what is already inside, then reports closure.
+// delivered by pop() or counted in dropped() (mailbox only) or in skipped() (a consumer that
+// asked for the newest item only: popNewestFor); after close(), push() refuses new items and
+// pop() still delivers what is already inside, then reports closure.
 #pragma once
 
 #include <chrono>
@@ -42,6 +43,13 @@ class Channel {
     return popUntil(out, std::chrono::steady_clock::now() + timeout);
   }
 
+  // Like popFor() but takes the newest item and discards the older ones waiting before it
+  // (counted in skipped()): a display that shows only the freshest frame, as a player drops
+  // stale frames. The producer is not slowed by it: a blocking queue gets its room back at once.
+  PopStatus popNewestFor(T& out, std::chrono::microseconds timeout) {
+    return popUntil(out, std::chrono::steady_clock::now() + timeout, /*newest=*/true);
+  }
+
   // Refuses further pushes and wakes every blocked caller. Idempotent.
   void close() {
     {
@@ -63,6 +71,12 @@ class Channel {
     return dropped_;
   }
 
+  // Items discarded by popNewestFor() because a newer one was waiting behind them.
+  uint64_t skipped() const {
+    std::lock_guard lock(mutex_);
+    return skipped_;
+  }
+
   size_t size() const {
     std::lock_guard lock(mutex_);
     return items_.size();
@@ -77,7 +91,8 @@ class Channel {
   }
 
  protected:
-  PopStatus popUntil(T& out, std::chrono::steady_clock::time_point deadline) {
+  PopStatus popUntil(T& out, std::chrono::steady_clock::time_point deadline,
+                     bool newest = false) {
     std::unique_lock lock(mutex_);
     auto ready = [&] { return !items_.empty() || closed_; };
     if (!ready()) {
@@ -89,10 +104,13 @@ class Channel {
       if (!woken) return PopStatus::kTimeout;
     }
     if (items_.empty()) return PopStatus::kClosed;
-    out = std::move(items_.front());
-    items_.pop_front();
+    const size_t stale = newest ? items_.size() - 1 : 0;
+    out = std::move(items_[stale]);
+    items_.erase(items_.begin(), items_.begin() + static_cast<std::ptrdiff_t>(stale) + 1);
+    skipped_ += stale;
     lock.unlock();
-    notFull_.notify_one();
+    if (stale > 0) notFull_.notify_all();
+    else notFull_.notify_one();
     return PopStatus::kItem;
   }
 
@@ -102,6 +120,7 @@ class Channel {
   std::deque<T> items_;
   bool closed_ = false;
   uint64_t dropped_ = 0;
+  uint64_t skipped_ = 0;
   int waiting_ = 0;
 };
 
