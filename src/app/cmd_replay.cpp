@@ -87,6 +87,15 @@ void printSummary(const char* mode, const PipelineSummary& s, const RunOptions& 
                static_cast<long long>(s.framesTracked), static_cast<long long>(s.framesDropped),
                s.seconds, s.seconds > 0 ? s.framesProcessed / s.seconds : 0.0,
                s.interrupted ? " (stopped by user)" : "");
+  // Where frames went: captured = analysed + not analysed (+ no recorded analysis); analysed =
+  // shown + skipped (in a window fed in real time, at the display for a newer frame).
+  if (s.skipStale || s.framesSkipped > 0 || s.framesNotAnalysed > 0)
+    std::fprintf(stderr, "%s: %lld captured, %lld not analysed; %lld frames analysed: %lld shown, "
+                 "%lld skipped%s\n", mode, static_cast<long long>(s.framesCaptured),
+                 static_cast<long long>(s.framesNotAnalysed),
+                 static_cast<long long>(s.framesAnalysed),
+                 static_cast<long long>(s.framesProcessed), static_cast<long long>(s.framesSkipped),
+                 s.skipStale ? " at the display (a newer frame was ready)" : "");
   if (!o.person.empty())
     std::fprintf(stderr, "%s: %lld frames read on the manifold\n", mode,
                  static_cast<long long>(s.framesRead));
@@ -185,6 +194,7 @@ void run(const char* mode, capture::FrameSource& source, const core::Config& con
   options.avatar = o.avatar;
   options.outputs = o.outputs;
   options.live = live;
+  options.paced = live || o.pace == "realtime";  // replayFile resolves "auto"
   options.headless = o.headless;
   options.outPath = o.out;
   options.tracePath = o.trace;
@@ -217,6 +227,7 @@ void replayFile(const char* mode, const std::string& video, const RunOptions& o,
   const capture::Pacing pacing = pace == "fast" ? capture::Pacing::kFast : capture::Pacing::kRealtime;
   const bool session = capture::SessionSource::isSession(video);  // a `mimic record` folder
   RunOptions opts = o;
+  opts.pace = pace;  // resolved: the pipeline skips stale frames in a paced window
   if (o.analysis == "recorded") {
     if (!session)
       return context.fail("--analysis recorded needs a session folder from `mimic record` (it "
@@ -257,7 +268,7 @@ void replayFile(const char* mode, const std::string& video, const RunOptions& o,
   if (o.loop > 1) {
     auto looped = capture::LoopingSource::open(open, o.loop);
     if (!looped) return context.fail(looped.error().message);
-    RunOptions soak = o;
+    RunOptions soak = opts;
     if (soak.reportEveryS <= 0) soak.reportEveryS = 60;  // a soak run reports every minute
     return run(mode, **looped, *config, soak, /*live=*/false, context, readLayout);
   }

@@ -9,6 +9,7 @@
 
 #include "core/channel.h"
 #include "core/clock.h"
+#include "core/display_policy.h"
 #include "core/stage_timings.h"
 #include "app/main_thread.h"
 
@@ -59,8 +60,12 @@ struct Run {
   std::optional<core::Error> sourceError;
   std::optional<core::Error> recordError;  // options.onCaptured failed
   std::atomic<int64_t> framesCaptured{0};
+  std::atomic<int64_t> framesAnalysed{0};
+  // Frames a stage held when the run stopped (its push found the next channel closed).
+  std::atomic<int64_t> capturedAtStop{0}, analysedAtStop{0};
   std::atomic<int64_t> framesUnanalysed{0};  // recorded analysis: frames it has no line for
   std::atomic<bool> trackerEnabled{true};    // the 't' shortcut
+  core::DisplayPolicy display{false, 0};
   // --max-frames counts captured frames where nothing is dropped (replay) or every captured
   // frame is kept (a recording), processed frames in live runs (the mailbox drops some).
   bool countCaptured = true;
@@ -90,7 +95,10 @@ void captureLoop(capture::FrameSource& source, const PipelineOptions& options, R
       }
     }
     ++run.framesCaptured;
-    if (!run.captured->push(std::move(item))) break;
+    if (!run.captured->push(std::move(item))) {
+      ++run.capturedAtStop;
+      break;
+    }
   }
   run.captured->close();
 }
@@ -127,7 +135,11 @@ void analysisLoop(analysis::FitTracker* tracker, const PipelineOptions& options,
     out.frame = std::move(item->frame);
     out.analysedUs = core::monotonicNowUs();
     out.analysisUs = out.analysedUs - t0;
-    if (!run.analysed->push(std::move(out))) break;
+    ++run.framesAnalysed;
+    if (!run.analysed->push(std::move(out))) {
+      ++run.analysedAtStop;
+      break;
+    }
   }
   run.analysed->close();
 }
@@ -162,25 +174,26 @@ core::Result<void> mainLoop(MainThread& main, const PipelineOptions& options, Ru
                             const std::function<void()>& stopUpstream) {
   RateMeter rate;
   AnalysedFrame item;
-  constexpr int64_t kMinRefreshUs = 16667;
-  int64_t lastDrawEndUs = 0, lastRefreshCostUs = 0;  // the main thread's last draw
+  core::DisplayPolicy& policy = run.display;
   for (;;) {
     if (gInterrupt.load() || main.closeRequested()) {
       summary.interrupted = true;
       stopUpstream();
       return {};
     }
-    const core::PopStatus status = run.analysed->popFor(item, std::chrono::milliseconds(10));
+    // A window fed in real time shows the newest frame waiting (the older ones are skipped).
+    const core::PopStatus status =
+        policy.skipStale() ? run.analysed->popNewestFor(item, std::chrono::milliseconds(10))
+                           : run.analysed->popFor(item, std::chrono::milliseconds(10));
     if (status == core::PopStatus::kTimeout) {
       // In a window the avatar moves at display rate between analysis results: at most 60 times
-      // a second, and never busier than half the time (a software renderer takes tens of ms a
-      // panel, and the next frame and the analysis thread need the cores too).
+      // a second, never busier than half the time (a software renderer takes tens of ms a
+      // panel, and the next frame and the analysis thread need the cores too), and not into the
+      // next frame's due time (core/display_policy.h).
       const int64_t now = core::monotonicNowUs();
-      if (!options.headless &&
-          now - lastDrawEndUs >= std::max<int64_t>(kMinRefreshUs, lastRefreshCostUs)) {
+      if (!options.headless && policy.refreshDue(now)) {
         if (auto shown = main.idle(now); !shown) return shown;
-        lastDrawEndUs = core::monotonicNowUs();
-        lastRefreshCostUs = lastDrawEndUs - now;
+        policy.refreshed(now, core::monotonicNowUs());
       }
       continue;
     }
@@ -188,9 +201,10 @@ core::Result<void> mainLoop(MainThread& main, const PipelineOptions& options, Ru
 
     const int64_t t0 = core::monotonicNowUs();
     const double fps = rate.tick(t0);
+    policy.frameTaken(options.live ? item.frame->timestampUs : item.frame->arrivalUs);
     int64_t displayedUs = 0, latencyUs = 0;
     if (auto shown = main.frame(item, fps, displayedUs, latencyUs); !shown) return shown;
-    lastDrawEndUs = displayedUs;
+    policy.frameDrawn(t0, displayedUs);
     stats.add(displayedUs, latencyUs, item.analysisUs, displayedUs - t0);
     ++summary.framesProcessed;
     if (item.face.ok()) ++summary.framesTracked;
@@ -239,6 +253,11 @@ core::Result<PipelineSummary> runPipeline(capture::FrameSource& source,
   run.captured = makeChannel<CapturedFrame>(options.live, config.pipeline.queueCapacity);
   run.analysed = makeChannel<AnalysedFrame>(options.live, config.pipeline.queueCapacity);
   run.countCaptured = !options.live || static_cast<bool>(options.onCaptured);
+  // A window fed in real time, with no video to write every frame to, skips stale frames.
+  const bool skipStale = !options.headless && options.outPath.empty() && options.paced;
+  const double fps = source.nominalFps();
+  run.display = core::DisplayPolicy(
+      skipStale, skipStale && fps > 0 ? static_cast<int64_t>(1e6 / fps) : 0);
   const int64_t startUs = core::monotonicNowUs();
   std::thread captureThread([&] { captureLoop(source, options, run); });
   std::thread analysisThread([&] { analysisLoop(tracker, options, run); });
@@ -259,6 +278,14 @@ core::Result<PipelineSummary> runPipeline(capture::FrameSource& source,
 
   summary.framesCaptured = run.framesCaptured.load();
   summary.framesDropped = static_cast<int64_t>(run.captured->dropped() + run.analysed->dropped());
+  summary.framesAnalysed = run.framesAnalysed.load();
+  summary.framesSkipped = static_cast<int64_t>(run.analysed->dropped() + run.analysed->skipped() +
+                                               run.analysed->size()) +
+                          run.analysedAtStop.load();
+  summary.framesNotAnalysed =
+      static_cast<int64_t>(run.captured->dropped() + run.captured->size()) +
+      run.capturedAtStop.load();
+  summary.skipStale = skipStale;
   summary.framesUnanalysed = run.framesUnanalysed.load();
   summary.seconds = (core::monotonicNowUs() - startUs) / 1e6;
   summary.sourceError = run.sourceError;

@@ -3,7 +3,11 @@
 // (app/main_thread.h: AvatarDriver -> AvatarPose -> {Presenter: composed view, sinks; trace}).
 //
 // Live runs use latest-wins mailboxes (a slow stage drops frames, never adds latency);
-// replay runs use blocking bounded queues (nothing dropped, deterministic output). Every
+// replay runs use blocking bounded queues (nothing dropped, deterministic output). In a window
+// fed in real time (live, or a paced replay) with no video written, the main thread draws only
+// the newest analysed frame and skips the stale ones waiting behind it, as a player drops frames
+// (core/display_policy.h), so a draw slower than the frame period costs frames shown, not
+// latency; headless, and with --out, every analysed frame is drawn and written. Every
 // datum keeps its frame's capture timestamp and sequence number; per-stage timings go to the
 // trace. No exception crosses a thread: a failing stage closes its channels and reports.
 //
@@ -35,6 +39,8 @@ namespace mimic::app {
 
 struct PipelineOptions {
   bool live = false;          // mailboxes (drop) instead of blocking queues
+  bool paced = false;         // frames come in real time (a camera, a paced replay): in a window
+                              // without --out, stale frames are skipped at the display
   bool headless = false;      // no window
   std::string outPath;        // overlay video, optional
   std::string tracePath;      // JSONL trace, optional
@@ -64,10 +70,19 @@ struct PipelineOptions {
 
 struct PipelineSummary {
   int64_t framesCaptured = 0;
-  int64_t framesProcessed = 0;  // frames that reached the main thread (trace lines)
+  int64_t framesProcessed = 0;  // frames the main thread drew (trace lines): shown
+  int64_t framesAnalysed = 0;   // frames the analysis thread handed to the main thread
+  // Analysed but not shown: replaced in the live mailbox, skipped at the display for a newer one
+  // (a window fed in real time), or left when the run stopped. framesAnalysed =
+  // framesProcessed + framesSkipped.
+  int64_t framesSkipped = 0;
+  // Captured but never analysed: replaced in the live capture mailbox, or left when the run
+  // stopped. framesCaptured = framesAnalysed + framesNotAnalysed + framesUnanalysed.
+  int64_t framesNotAnalysed = 0;
+  bool skipStale = false;       // the run skipped stale frames at the display
   int64_t framesTracked = 0;    // of those, status ok
   int64_t framesRead = 0;       // of those, read on the manifold (person model)
-  int64_t framesDropped = 0;    // live only: replaced in a mailbox before being used
+  int64_t framesDropped = 0;    // live only: replaced in a mailbox (either) before being used
   int64_t framesUnanalysed = 0; // with a recorded analysis: frames it has no line for (skipped)
   double seconds = 0;
   bool interrupted = false;     // Ctrl-C or window closed
