@@ -1,6 +1,8 @@
 // `mimic live` through the fake_v4l2 LD_PRELOAD camera, run as a user runs it: end to end
 // (exit 0, one trace line per frame, faces tracked, the video written), through a camera that
-// vanishes mid-run, and on a camera with no usable format.
+// vanishes mid-run, and on a camera with no usable format; where the frames go (captured =
+// analysed + not analysed, analysed = shown + skipped) live and in a window, and a paced replay
+// in a window that shows the newest frame while headless --out writes every one.
 #include <gtest/gtest.h>
 
 #include <opencv2/videoio.hpp>
@@ -33,6 +35,35 @@ class FakeCameraLive : public FakeCamera {
     return t;
   }
 };
+
+// The run's "where the frames went" line and the trace's sequence numbers.
+struct Counts {
+  long long captured = -1, notAnalysed = -1, analysed = -1, shown = -1, skipped = -1;
+  bool atDisplay = false;  // "skipped at the display": the window path
+};
+Counts readCounts(const std::string& err, const std::string& mode) {
+  Counts c;
+  for (size_t from = err.find(mode + ": "); from != std::string::npos; from = err.find(mode + ": ", from + 1)) {
+    if (std::sscanf(err.c_str() + from + mode.size() + 2,
+                    "%lld captured, %lld not analysed; %lld frames analysed: %lld shown, %lld skipped",
+                    &c.captured, &c.notAnalysed, &c.analysed, &c.shown, &c.skipped) == 5) {
+      const std::string line = err.substr(from, err.find('\n', from) - from);
+      c.atDisplay = line.find(" skipped at the display") != std::string::npos;
+      return c;
+    }
+  }
+  return c;
+}
+std::vector<long long> traceSeqs(const std::string& path) {
+  std::vector<long long> seqs;
+  std::istringstream in(testing::readFile(path));
+  for (std::string line; std::getline(in, line);) {
+    long long seq = -1;
+    if (std::sscanf(line.c_str(), "{\"seq\":%lld", &seq) == 1) seqs.push_back(seq);
+  }
+  return seqs;
+}
+bool hasDisplay() { return std::getenv("DISPLAY") != nullptr; }
 
 TEST_F(FakeCameraLive, LiveRunsEndToEnd) {
   const std::string dir = testing::processTmp();
@@ -195,6 +226,107 @@ TEST_F(FakeCameraLive, LiveOnAnUnsupportedCameraSaysWhy) {
                        "offers: H264 \"H.264\")"),
             std::string::npos)
       << r.err;
+}
+
+}  // namespace
+}  // namespace mimic::capture::fakecam
+
+namespace mimic::capture::fakecam {
+namespace {
+
+// Live drop policy (#27): a camera faster than the tracker, with slow and jittery frames. Every
+// captured frame is analysed or counted as not analysed (replaced in the capture mailbox);
+// every analysed frame is shown or counted as skipped; the frames shown keep their order.
+TEST_F(FakeCameraLive, LiveCountsEveryCapturedFrameAsAnalysedOrDropped) {
+  setVar("FPS", "120");
+  setVar("JITTER_MS", "6");
+  setVar("SLOW_EVERY", "7");
+  setVar("SLOW_MS", "60");
+  const std::string trace = testing::processTmp() + "/drops.jsonl";
+  const testing::RunResult r = testing::runMimic(
+      std::string("live --device ") + kDevice + " --headless --max-frames 40 --trace " + trace,
+      "drops");
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const Counts c = readCounts(r.err, "live");
+  ASSERT_GE(c.captured, 0) << "no 'captured ... shown ... skipped' line: " << r.err;
+  EXPECT_EQ(c.captured, c.analysed + c.notAnalysed) << r.err;
+  EXPECT_EQ(c.analysed, c.shown + c.skipped) << r.err;
+  EXPECT_EQ(c.shown, 40);
+  EXPECT_FALSE(c.atDisplay) << "headless: no display skipping";
+  EXPECT_GT(c.notAnalysed + c.skipped, 0) << "120 fps is faster than the tracker: frames drop";
+  const std::vector<long long> seqs = traceSeqs(trace);
+  ASSERT_EQ(static_cast<long long>(seqs.size()), c.shown);
+  for (size_t i = 1; i < seqs.size(); ++i) EXPECT_LT(seqs[i - 1], seqs[i]);
+  // Bounded: one frame in each mailbox at most, so what was captured and not shown is what the
+  // mailboxes replaced, not a backlog: the shown frames' sequence numbers span the capture.
+  EXPECT_GE(seqs.back() - seqs.front() + 1, c.shown);
+}
+
+// A live window with a camera faster than the draw: the newest analysed frame is shown, the
+// older are skipped at the display and counted.
+TEST_F(FakeCameraLive, LiveInAWindowCountsShownAndSkippedFrames) {
+  if (!hasDisplay()) GTEST_SKIP() << "no DISPLAY (scripts/test runs under xvfb-run)";
+  setVar("FPS", "100");
+  const std::string trace = testing::processTmp() + "/window_live.jsonl";
+  const testing::RunResult r = testing::runMimic(
+      std::string("live --device ") + kDevice + " --max-frames 30 --trace " + trace,
+      "window_live");
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const Counts c = readCounts(r.err, "live");
+  ASSERT_GE(c.captured, 0) << r.err;
+  EXPECT_TRUE(c.atDisplay) << r.err;
+  EXPECT_EQ(c.captured, c.analysed + c.notAnalysed) << r.err;
+  EXPECT_EQ(c.analysed, c.shown + c.skipped) << r.err;
+  EXPECT_EQ(c.shown, 30);
+  // Drawing a 1280x720 view into a window takes well over the camera's 10 ms period.
+  EXPECT_GT(c.skipped, 0) << r.err;
+  EXPECT_EQ(static_cast<long long>(traceSeqs(trace).size()), c.shown);
+}
+
+// A paced replay in a window: nothing is lost before the analysis; the display shows the newest
+// frame and skips the stale ones (the trace's gaps are exactly the skipped frames), and the
+// last frame, which nothing replaces, is shown.
+TEST(WindowReplay, PacedReplayShowsTheNewestFrameAndCountsTheSkipped) {
+  if (!hasDisplay()) GTEST_SKIP() << "no DISPLAY (scripts/test runs under xvfb-run)";
+  const std::string trace = testing::processTmp() + "/window_replay.jsonl";
+  const testing::RunResult r = testing::runMimic(
+      "replay " + kVideo + " --pace realtime --max-frames 50 --trace " + trace, "window_replay");
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const Counts c = readCounts(r.err, "replay");
+  ASSERT_GE(c.captured, 0) << r.err;
+  EXPECT_TRUE(c.atDisplay) << r.err;
+  EXPECT_EQ(c.captured, 50);
+  EXPECT_EQ(c.notAnalysed, 0);
+  EXPECT_EQ(c.analysed, 50);
+  EXPECT_EQ(c.analysed, c.shown + c.skipped) << r.err;
+  const std::vector<long long> seqs = traceSeqs(trace);
+  ASSERT_EQ(static_cast<long long>(seqs.size()), c.shown);
+  ASSERT_FALSE(seqs.empty());
+  long long gaps = seqs.front();
+  for (size_t i = 1; i < seqs.size(); ++i) {
+    ASSERT_LT(seqs[i - 1], seqs[i]);
+    gaps += seqs[i] - seqs[i - 1] - 1;
+  }
+  EXPECT_EQ(gaps, c.skipped);
+  EXPECT_EQ(seqs.back(), 49) << "the newest (last) frame is shown";
+}
+
+// Headless, a paced replay with --out still writes every frame: no display skipping.
+TEST(WindowReplay, HeadlessPacedReplayWritesEveryFrameToTheVideo) {
+  const std::string dir = testing::processTmp();
+  const testing::RunResult r = testing::runMimic(
+      "replay " + kVideo + " --headless --pace realtime --max-frames 30 --out " + dir +
+          "/paced.mp4 --trace " + dir + "/paced.jsonl",
+      "paced_out");
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_NE(r.err.find("replay: 30 frames processed"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("skipped at the display"), std::string::npos) << r.err;
+  EXPECT_EQ(traceSeqs(dir + "/paced.jsonl").size(), 30u);
+  cv::VideoCapture video(dir + "/paced.mp4");
+  ASSERT_TRUE(video.isOpened());
+  int written = 0;
+  for (cv::Mat frame; video.read(frame);) ++written;
+  EXPECT_EQ(written, 30);
 }
 
 }  // namespace
