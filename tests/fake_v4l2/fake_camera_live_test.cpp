@@ -290,7 +290,8 @@ TEST(WindowReplay, PacedReplayShowsTheNewestFrameAndCountsTheSkipped) {
   if (!hasDisplay()) GTEST_SKIP() << "no DISPLAY (scripts/test runs under xvfb-run)";
   const std::string trace = testing::processTmp() + "/window_replay.jsonl";
   const testing::RunResult r = testing::runMimic(
-      "replay " + kVideo + " --pace realtime --max-frames 50 --trace " + trace, "window_replay");
+      "replay " + kVideo + " --pace realtime --max-frames 50 --view-size 1920 1080 --trace " + trace,
+      "window_replay");
   ASSERT_EQ(r.exitCode, 0) << r.err;
   const Counts c = readCounts(r.err, "replay");
   ASSERT_GE(c.captured, 0) << r.err;
@@ -308,6 +309,9 @@ TEST(WindowReplay, PacedReplayShowsTheNewestFrameAndCountsTheSkipped) {
     gaps += seqs[i] - seqs[i - 1] - 1;
   }
   EXPECT_EQ(gaps, c.skipped);
+  // Under Xvfb (llvmpipe) composing and showing a 1920x1080 view takes longer than the 40 ms
+  // frame period, so stale frames are there to skip.
+  EXPECT_GT(c.skipped, 0) << r.err;
   EXPECT_EQ(seqs.back(), 49) << "the newest (last) frame is shown";
 }
 
