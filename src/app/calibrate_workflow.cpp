@@ -110,10 +110,14 @@ core::Result<CalibrateResult> runCalibration(const CalibrateOptions& options,
       std::fflush(stderr);
     };
   CalibrateResult result;
-  auto source = capture::VideoFileSource::open(options.video, capture::Pacing::kFast);
-  if (!source) return std::unexpected(source.error());
-  auto model =
-      analysis::calibratePerson(**source, options.video, tracker, calibration, &result.stats);
+  // Opened once per tracking segment (analysis/person_model/calibration.h).
+  const analysis::OpenFrameSource open =
+      [&]() -> core::Result<std::unique_ptr<capture::FrameSource>> {
+    auto source = capture::VideoFileSource::open(options.video, capture::Pacing::kFast);
+    if (!source) return std::unexpected(source.error());
+    return std::unique_ptr<capture::FrameSource>(std::move(*source));
+  };
+  auto model = analysis::calibratePerson(open, options.video, tracker, calibration, &result.stats);
   if (!model) return std::unexpected(model.error());
   result.model = std::move(*model);
   printStats(result.model, result.stats);

@@ -2,7 +2,8 @@
 // person's face to their person model, in five steps:
 //  1. load the motion dynamics to adapt (before the long tracking pass, so that a --dynamics
 //     file that cannot be adapted fails at once);
-//  2. track every frame of the video and build the model (analysis/person_model/calibration.h),
+//  2. track every frame of the video (in contiguous segments, one thread and decoder each:
+//     CalibrationOptions::trackingThreads) and build the model (analysis/person_model/calibration.h),
 //     keeping the landmark track for step 3;
 //  3. adapt the dynamics to the person's amplitude scales measured on that track (thesis ch. 5;
 //     avatar/learning/person_adaptation.h) and store them in the model;

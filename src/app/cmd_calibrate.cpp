@@ -47,6 +47,11 @@ void registerCalibrateCommands(CLI::App& app, CommandContext& context) {
     cmd->add_option("--max-frames", calibration.maxFramesRead,
                     "Read only the first N frames of the video")
         ->check(CLI::PositiveNumber);
+    cmd->add_option("--tracking-threads", calibration.trackingThreads,
+                    "Track the video in this many contiguous segments at once (0: one per core, "
+                    "at most 4; 1: serially)")
+        ->check(CLI::Range(0, 16))
+        ->capture_default_str();
     cmd->add_flag("--remove-pose", calibration.removePoseComponent,
                   "Also remove the appearance component that varies linearly with the head "
                   "pose (when the person turns their head independently of the expression)");

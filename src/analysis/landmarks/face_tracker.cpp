@@ -409,6 +409,12 @@ core::Result<std::unique_ptr<FaceTracker>> FaceTracker::create(const core::Track
 }
 
 FaceTracker::FaceTracker(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+
+std::unique_ptr<FaceTracker> FaceTracker::clone() const {
+  dlib::shape_predictor predictor = impl_->predictor;
+  return std::unique_ptr<FaceTracker>(
+      new FaceTracker(std::make_unique<Impl>(impl_->config, std::move(predictor))));
+}
 FaceTracker::~FaceTracker() = default;
 
 FaceObservation FaceTracker::track(const cv::Mat& bgr, int64_t seq, int64_t timestampUs) {

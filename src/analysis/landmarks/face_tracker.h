@@ -53,6 +53,10 @@ class FaceTracker {
   //         or not a 68-point model).
   static core::Result<std::unique_ptr<FaceTracker>> create(const core::TrackerConfig& config);
 
+  // A new tracker with this one's config, detector and shape predictor (copied, so that the
+  // model file is not read again) and no track: as create() would give, for another thread.
+  std::unique_ptr<FaceTracker> clone() const;
+
   ~FaceTracker();
   FaceTracker(const FaceTracker&) = delete;
   FaceTracker& operator=(const FaceTracker&) = delete;

@@ -10,7 +10,6 @@
 #include <opencv2/imgproc.hpp>
 #include <spdlog/spdlog.h>
 
-#include "analysis/landmarks/face_tracker.h"
 #include "analysis/fitting/face_template_3d.h"
 #include "analysis/manifold/expression_labels.h"
 
@@ -35,69 +34,6 @@ float quantile(std::vector<float> v, float q) {
 }
 
 }  // namespace
-
-core::Result<std::vector<CalibrationSample>> collectCalibrationSamples(
-    capture::FrameSource& source, const core::TrackerConfig& config,
-    const CalibrationOptions& options, CalibrationStats* statsOut) {
-  CalibrationStats local;
-  CalibrationStats& stats = statsOut ? *statsOut : local;
-  auto tracker = FaceTracker::create(config);
-  if (!tracker) return std::unexpected(tracker.error());
-
-  int64_t expected = source.expectedFrameCount();
-  if (options.maxFramesRead > 0 && (expected < 0 || expected > options.maxFramesRead))
-    expected = options.maxFramesRead;
-  int stride = options.frameStride;
-  if (stride <= 0)
-    stride = expected > options.maxCorpusFrames
-                 ? static_cast<int>((expected + options.maxCorpusFrames - 1) /
-                                    options.maxCorpusFrames)
-                 : 1;
-  const bool showProgress = options.progress && options.onTrackingProgress;
-
-  std::vector<CalibrationSample> samples;
-  int usable = 0;
-  const auto t0 = Clock::now();
-  auto lastPrint = t0;
-  for (;;) {
-    if (options.maxFramesRead > 0 && stats.framesRead >= options.maxFramesRead) break;
-    auto next = source.next();
-    if (!next) return std::unexpected(next.error());
-    if (!next->has_value()) break;
-    const capture::Frame& frame = **next;
-    ++stats.framesRead;
-    const FaceObservation obs = (*tracker)->track(frame.bgr, frame.seq, frame.timestampUs);
-    if (options.onObservation) options.onObservation(obs);
-    if (showProgress && secondsSince(lastPrint) > 0.25) {
-      options.onTrackingProgress(stats.framesRead, expected, secondsSince(t0), false);
-      lastPrint = Clock::now();
-    }
-    if (obs.status != TrackStatus::kOk) continue;
-    ++stats.framesTracked;
-    if (std::min(obs.faceBoxPx.width, obs.faceBoxPx.height) < options.minFaceBoxPx) {
-      ++stats.framesSmall;
-      continue;
-    }
-    if (usable++ % stride != 0) continue;
-    // Keep a grey crop with half a box of margin: the AAM only samples inside the landmarks.
-    const cv::Rect2f& b = obs.faceBoxPx;
-    cv::Rect crop(cvFloor(b.x - 0.5f * b.width), cvFloor(b.y - 0.5f * b.height),
-                  cvCeil(2.f * b.width), cvCeil(2.f * b.height));
-    crop &= cv::Rect(0, 0, frame.bgr.cols, frame.bgr.rows);
-    CalibrationSample s;
-    s.seq = frame.seq;
-    cv::cvtColor(frame.bgr(crop), s.image, cv::COLOR_BGR2GRAY);
-    for (int i = 0; i < kNumLandmarks; ++i)
-      s.landmarksPx[i] = toVector2d(toPoint2f(obs.landmarksPx[i]) -
-                                    cv::Point2f(static_cast<float>(crop.x),
-                                                static_cast<float>(crop.y)));
-    samples.push_back(std::move(s));
-  }
-  stats.trackSeconds = secondsSince(t0);
-  if (showProgress)
-    options.onTrackingProgress(stats.framesRead, stats.framesRead, stats.trackSeconds, true);
-  return samples;
-}
 
 namespace {
 
@@ -326,6 +262,18 @@ core::Result<PersonModel> calibratePerson(capture::FrameSource& source, const st
   CalibrationStats& stats = statsOut ? *statsOut : local;
   stats = {};
   auto samples = collectCalibrationSamples(source, config, options, &stats);
+  if (!samples) return std::unexpected(samples.error());
+  return buildPersonModel(std::move(*samples), name, options, &stats);
+}
+
+core::Result<PersonModel> calibratePerson(const OpenFrameSource& open, const std::string& name,
+                                          const core::TrackerConfig& config,
+                                          const CalibrationOptions& options,
+                                          CalibrationStats* statsOut) {
+  CalibrationStats local;
+  CalibrationStats& stats = statsOut ? *statsOut : local;
+  stats = {};
+  auto samples = collectCalibrationSamples(open, config, options, &stats);
   if (!samples) return std::unexpected(samples.error());
   return buildPersonModel(std::move(*samples), name, options, &stats);
 }

@@ -5,6 +5,9 @@
 //     (FaceTracker), keeps frames whose track is ok and whose face box is at least
 //     `minFaceBoxPx`, and of those every `frameStride`-th, as grey crops with their landmarks.
 //     Callers with landmarks of their own (rendered faces, annotated stills) skip this step.
+//     Given a way to open the recording again (OpenFrameSource), the frames are split into
+//     `trackingThreads` contiguous segments tracked at once, each by its own source and
+//     FaceTracker, and joined in order (see collectCalibrationSamples below).
 //  2. buildPersonModel, from the samples (one function of calibration.cpp per step below):
 //     - the 2.5D shape model (thesis 6.2, poseFree = true, the default): the person's 3D shape
 //       model by non-rigid structure from motion on the samples' landmarks (nonrigid_sfm.h),
@@ -26,6 +29,7 @@
 #pragma once
 
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -76,6 +80,10 @@ struct CalibrationOptions {
   AamOptions aam;
   DominantDirectionOptions directions;
   bool progress = true;          // the notes below and onTrackingProgress
+  // Segments tracked at once by collectCalibrationSamples(OpenFrameSource): 0 for one per core
+  // (at most 4); 1 tracks serially. Videos of fewer than kMinSegmentFrames per segment, or of
+  // unknown length, use fewer.
+  int trackingThreads = 0;
   // Called about every 0.25 s while the video is tracked, and once at the end (finished), with
   // the frames read, the frames expected (-1 when unknown) and the seconds since tracking began:
   // `mimic calibrate` draws its terminal meter from it (app/calibrate_workflow.cpp).
@@ -110,6 +118,25 @@ core::Result<std::vector<CalibrationSample>> collectCalibrationSamples(
     capture::FrameSource& source, const core::TrackerConfig& config,
     const CalibrationOptions& options, CalibrationStats* stats = nullptr);
 
+// Opens the recording afresh at its first frame (each call a new, independent source).
+using OpenFrameSource = std::function<core::Result<std::unique_ptr<capture::FrameSource>>()>;
+// A shorter segment is not worth its thread: its start is decoded by the thread that skips to it.
+inline constexpr int64_t kMinSegmentFrames = 250;
+
+// Step 1 in parallel: the expected frames [0, n) split into contiguous segments, segment k
+// tracked by a thread with its own source (which reads and drops the frames before the
+// segment) and its own FaceTracker (a clone: one model read); the last one runs to the end of
+// the stream. The result, the stats and the onObservation calls (made in frame order after
+// all segments are tracked) are the serial ones, except after a seam: there the new tracker
+// starts with a full-frame detection where the serial one carried the face over, so its
+// landmarks can differ (by the predictor's dependence on its box, under a pixel) until both
+// re-anchor on the detector. The usable frames after the first segment are kept as crops
+// until the stride's phase is known (at most half the usable frames' crops in memory).
+// Errors: the earliest segment's (as serially: the source's and the tracker's).
+core::Result<std::vector<CalibrationSample>> collectCalibrationSamples(
+    const OpenFrameSource& open, const core::TrackerConfig& config,
+    const CalibrationOptions& options, CalibrationStats* stats = nullptr);
+
 // Step 2. `name` names the recording in errors and in the model. Errors: "<name>: only <n>
 // usable frames (need at least <m>)", and the 3D model's and the manifold's ("<name>: <reason>").
 core::Result<PersonModel> buildPersonModel(std::vector<CalibrationSample> samples,
@@ -119,6 +146,10 @@ core::Result<PersonModel> buildPersonModel(std::vector<CalibrationSample> sample
 
 // Both steps on a frame source.
 core::Result<PersonModel> calibratePerson(capture::FrameSource& source, const std::string& name,
+                                          const core::TrackerConfig& config,
+                                          const CalibrationOptions& options = {},
+                                          CalibrationStats* stats = nullptr);
+core::Result<PersonModel> calibratePerson(const OpenFrameSource& open, const std::string& name,
                                           const core::TrackerConfig& config,
                                           const CalibrationOptions& options = {},
                                           CalibrationStats* stats = nullptr);
