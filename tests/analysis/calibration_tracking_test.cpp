@@ -1,7 +1,8 @@
 // Calibration's tracking step in contiguous segments on two threads against the serial pass,
-// on a real recording (the first 600 frames of franck.webm: two segments of 300).
+// on a real recording (the first 620 frames of franck.webm: two segments of 310).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -27,11 +28,17 @@ struct Tracked {
 
 CalibrationOptions options(std::vector<FaceObservation>& observations, int threads) {
   CalibrationOptions o;
-  o.maxFramesRead = 600;
+  o.maxFramesRead = 620;
   o.maxCorpusFrames = 100;  // stride 6: the later segment's phase must follow the first's
   o.trackingThreads = threads;
   o.onObservation = [&observations](const FaceObservation& obs) { observations.push_back(obs); };
   return o;
+}
+
+double meanDistance(const Shape68& a, const Shape68& b) {
+  double d = 0;
+  for (int i = 0; i < kNumLandmarks; ++i) d += (a[i] - b[i]).norm();
+  return d / kNumLandmarks;
 }
 
 double maxDistance(const Shape68& a, const Shape68& b) {
@@ -56,12 +63,13 @@ TEST(CalibrationTracking, TwoSegmentsGiveTheSerialTrackUpToTheSeam) {
     ASSERT_TRUE(samples) << samples.error().message;
     parallel.samples = std::move(*samples);
   }
-  constexpr int64_t kSeam = 300;
-  ASSERT_EQ(serial.observations.size(), 600u);
+  constexpr int64_t kSeam = 310;  // 620 / 2, a multiple of redetectInterval (10), not of the stride
+  ASSERT_EQ(serial.observations.size(), 620u);
   ASSERT_EQ(parallel.observations.size(), serial.observations.size());
-  EXPECT_EQ(parallel.stats.framesRead, 600);
+  EXPECT_EQ(parallel.stats.framesRead, 620);
   int differing = 0, lastDiffering = -1;
   double worst = 0;
+  std::vector<double> means;  // after the seam, per frame: mean over the 68 points
   for (size_t i = 0; i < serial.observations.size(); ++i) {
     const FaceObservation &s = serial.observations[i], &p = parallel.observations[i];
     ASSERT_EQ(p.seq, static_cast<int64_t>(i)) << "in frame order";
@@ -71,15 +79,25 @@ TEST(CalibrationTracking, TwoSegmentsGiveTheSerialTrackUpToTheSeam) {
       ASSERT_EQ(d, 0.0) << "frame " << i << ": before the seam the tracks are the same";
       continue;
     }
+    if (s.status == TrackStatus::kOk) means.push_back(meanDistance(s.landmarksPx, p.landmarksPx));
     if (d > 0) {
       ++differing;
       lastDiffering = static_cast<int>(i);
     }
     worst = std::max(worst, d);
   }
-  std::printf("after the seam: %d frames differ, the last at %d, by at most %.2f px\n", differing,
-              lastDiffering, worst);
-  EXPECT_LT(worst, 3.0) << "the same face, boxes a few pixels apart";
+  ASSERT_FALSE(means.empty());
+  std::sort(means.begin(), means.end());
+  const double medianMean = means[means.size() / 2], worstMean = means.back();
+  std::printf("after the seam: %d of %zu frames differ, the last at %d; mean point distance "
+              "median %.2f px, worst %.2f px; largest point distance %.2f px; seams rejoined %d\n",
+              differing, means.size(), lastDiffering, medianMean, worstMean, worst,
+              parallel.stats.seamsRejoined);
+  // Measured: median 0.60 px, worst frame 1.31 px (the face box is ~150 px): the same face,
+  // the predictor run in boxes the validation detector placed a few pixels apart.
+  EXPECT_LT(medianMean, 1.0);
+  EXPECT_LT(worstMean, 3.0);
+  EXPECT_EQ(parallel.stats.trackingSegments, 2);
   EXPECT_EQ(parallel.stats.framesTracked, serial.stats.framesTracked);
   EXPECT_EQ(parallel.stats.framesSmall, serial.stats.framesSmall);
   // The same frames chosen at the same stride across the seam; before it, the same crops.

@@ -106,6 +106,9 @@ struct CalibrationSample {
 struct CalibrationStats {
   int framesRead = 0, framesTracked = 0, framesSmall = 0, framesTurned = 0, corpusSize = 0;
   double trackSeconds = 0, modelSeconds = 0;
+  // Step 1's segments, and the seams where the next segment's track became the serial one
+  // within the overlap (collectCalibrationSamples(OpenFrameSource)).
+  int trackingSegments = 1, seamsRejoined = 0;
   // The 2.5D model: 3D modes, median reprojection error of the 3D model on the samples' landmarks
   // (px), the corpus fit residuals (median) and the gate set from them.
   int shapeModes3d = 0;
