@@ -126,15 +126,20 @@ using OpenFrameSource = std::function<core::Result<std::unique_ptr<capture::Fram
 // A shorter segment is not worth its thread: its start is decoded by the thread that skips to it.
 inline constexpr int64_t kMinSegmentFrames = 250;
 
-// Step 1 in parallel: the expected frames [0, n) split into contiguous segments, segment k
+// Step 1 in parallel: the expected frames [0, n) split into contiguous segments (seams on
+// multiples of redetectInterval, where the serial tracker validates its track), segment k
 // tracked by a thread with its own source (which reads and drops the frames before the
 // segment) and its own FaceTracker (a clone: one model read); the last one runs to the end of
 // the stream. The result, the stats and the onObservation calls (made in frame order after
 // all segments are tracked) are the serial ones, except after a seam: there the new tracker
-// starts with a full-frame detection where the serial one carried the face over, so its
-// landmarks can differ (by the predictor's dependence on its box, under a pixel) until both
-// re-anchor on the detector. The usable frames after the first segment are kept as crops
-// until the stride's phase is known (at most half the usable frames' crops in memory).
+// starts with a full-frame detection where the serial one carried the face over, and later
+// validations detect around boxes a few pixels apart, so its landmarks differ slightly (first
+// 620 frames of franck.webm: mean point distance median 0.60 px, worst frame 1.31 px) to the
+// segment's end. Each segment but the last tracks 60 frames into the next; the first frame
+// there where both trackers ran the detector and agree exactly hands over (from it on the
+// track is the serial one), else the next segment takes over at its start. The later segments'
+// usable frames are kept as crops until the stride's phase is known (half of them with two
+// threads).
 // Errors: the earliest segment's (as serially: the source's and the tracker's).
 core::Result<std::vector<CalibrationSample>> collectCalibrationSamples(
     const OpenFrameSource& open, const core::TrackerConfig& config,
