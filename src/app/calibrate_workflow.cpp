@@ -23,6 +23,10 @@ void printStats(const analysis::PersonModel& model, const analysis::CalibrationS
                "tracking %.1f s, model %.1f s\n",
                stats.framesRead, stats.framesTracked, stats.framesSmall, stats.framesTurned,
                stats.corpusSize, stats.trackSeconds, stats.modelSeconds);
+  std::fprintf(stderr,
+               "calibrate: model stages: 3D shapes %.1f s, AAM %.1f s, corpus fit %.1f s, "
+               "reading %.1f s\n",
+               stats.shapeSeconds, stats.aamSeconds, stats.fitSeconds, stats.readingSeconds);
   if (model.hasShapeModel())
     std::fprintf(stderr,
                  "calibrate: 2.5D AAM: 3D shape model with %d modes (reprojection %.2f px); "

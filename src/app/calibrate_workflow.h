@@ -14,7 +14,8 @@
 //
 // Output: progress and results as "calibrate: ..." lines on stderr:
 //   "calibrate: <n> frames read, <n> tracked, <n> too small, <n> turned; corpus <n>; tracking
-//    <s> s, model <s> s", the 2.5D AAM's modes and residuals, the dynamics adapted ("calibrate:
+//    <s> s, model <s> s", "calibrate: model stages: 3D shapes <s> s, AAM <s> s, corpus fit <s> s,
+//    reading <s> s", the 2.5D AAM's modes and residuals, the dynamics adapted ("calibrate:
 //    motion dynamics adapted from <base>: ..."), one line per direction ("calibrate: d<k>
 //    <label> (EMFACS: <emotion> <score>; landmarks: <label>)"). Steps 3 and 4 degrade to a
 //   "calibrate: warning: ..." line instead of failing: the model is usable without them.

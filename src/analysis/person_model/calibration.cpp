@@ -233,6 +233,7 @@ core::Result<PersonModel> buildPersonModel(std::vector<CalibrationSample> sample
   if (static_cast<int>(samples.size()) < minFrames) return tooFew(samples.size());
 
   auto shapes = fitSampleShapes(samples, name, options, stats);
+  stats.shapeSeconds = secondsSince(t1);
   if (!shapes) return std::unexpected(shapes.error());
   const std::vector<size_t> keep = selectCorpus(shapes->poses, options, stats);
   if (static_cast<int>(keep.size()) < minFrames) return tooFew(keep.size());
@@ -242,11 +243,15 @@ core::Result<PersonModel> buildPersonModel(std::vector<CalibrationSample> sample
   PersonModel model;
   model.sourceVideo = name;
   model.framesRead = stats.framesRead;
+  const auto ta = Clock::now();
   const AamModel aam = buildCorpusAam(samples, keep, *shapes, options, model);
+  stats.aamSeconds = secondsSince(ta);
   fillCorpus(samples, keep, aam, *shapes, options, model, stats);
   if (options.removePoseComponent) removePoseComponent(shapes->poses, keep, model);
+  const auto tr = Clock::now();
   if (auto reading = buildReading(aam, name, options, model); !reading)
     return std::unexpected(reading.error());
+  stats.readingSeconds = secondsSince(tr);
   model.aam = aam.data();
 
   stats.corpusSize = static_cast<int>(keep.size());

@@ -114,6 +114,9 @@ struct CalibrationStats {
   int shapeModes3d = 0;
   float sfmRmsPx = 0, fitResidualMedian = 0, fitGate = 0;
   double fitSeconds = 0;
+  // The model's stages (modelSeconds in all): the 3D shape model and the samples' fits, the AAM,
+  // and the reading (directions, fan, dimensionality study, reduced database, control map).
+  double shapeSeconds = 0, aamSeconds = 0, readingSeconds = 0;
 };
 
 // Step 1. Errors: the source's and the tracker's.
