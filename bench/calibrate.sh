@@ -3,8 +3,8 @@
 #
 #   bench/calibrate.sh [--video v] [--runs N]
 #
-# Runs the built mimic on recordings/franck.webm (default) with --tracking-threads 1 (the serial
-# tracking of before issue 26) and with the default (one segment per core), N times each
+# Runs the built mimic on recordings/franck.webm (default) with --tracking-threads 1 (serial
+# tracking, the default) and 0 (one segment per core), N times each
 # (default 1), and prints each run's wall time and its "tracking s, model s" line.
 set -euo pipefail
 cd "$(dirname "$0")/.."

@@ -49,7 +49,7 @@ void registerCalibrateCommands(CLI::App& app, CommandContext& context) {
         ->check(CLI::PositiveNumber);
     cmd->add_option("--tracking-threads", calibration.trackingThreads,
                     "Track the video in this many contiguous segments at once (0: one per core, "
-                    "at most 4; 1: serially)")
+                    "at most 4; 1: serially, the default)")
         ->check(CLI::Range(0, 16))
         ->capture_default_str();
     cmd->add_flag("--remove-pose", calibration.removePoseComponent,

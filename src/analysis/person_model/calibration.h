@@ -82,8 +82,10 @@ struct CalibrationOptions {
   bool progress = true;          // the notes below and onTrackingProgress
   // Segments tracked at once by collectCalibrationSamples(OpenFrameSource): 0 for one per core
   // (at most 4); 1 tracks serially. Videos of fewer than kMinSegmentFrames per segment, or of
-  // unknown length, use fewer.
-  int trackingThreads = 0;
+  // unknown length, use fewer. Serial by default: a later segment's decoder reads and converts
+  // every frame before it to skip them, which cost more than the second core gave on franck.webm
+  // on a loaded 2-core machine (README, calibration time).
+  int trackingThreads = 1;
   // Called about every 0.25 s while the video is tracked, and once at the end (finished), with
   // the frames read, the frames expected (-1 when unknown) and the seconds since tracking began:
   // `mimic calibrate` draws its terminal meter from it (app/calibrate_workflow.cpp).
