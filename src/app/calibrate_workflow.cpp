@@ -23,6 +23,10 @@ void printStats(const analysis::PersonModel& model, const analysis::CalibrationS
                "tracking %.1f s, model %.1f s\n",
                stats.framesRead, stats.framesTracked, stats.framesSmall, stats.framesTurned,
                stats.corpusSize, stats.trackSeconds, stats.modelSeconds);
+  std::fprintf(stderr,
+               "calibrate: model stages: 3D shapes %.1f s, AAM %.1f s, corpus fit %.1f s, "
+               "reading %.1f s\n",
+               stats.shapeSeconds, stats.aamSeconds, stats.fitSeconds, stats.readingSeconds);
   if (model.hasShapeModel())
     std::fprintf(stderr,
                  "calibrate: 2.5D AAM: 3D shape model with %d modes (reprojection %.2f px); "
@@ -110,10 +114,14 @@ core::Result<CalibrateResult> runCalibration(const CalibrateOptions& options,
       std::fflush(stderr);
     };
   CalibrateResult result;
-  auto source = capture::VideoFileSource::open(options.video, capture::Pacing::kFast);
-  if (!source) return std::unexpected(source.error());
-  auto model =
-      analysis::calibratePerson(**source, options.video, tracker, calibration, &result.stats);
+  // Opened once per tracking segment (analysis/person_model/calibration.h).
+  const analysis::OpenFrameSource open =
+      [&]() -> core::Result<std::unique_ptr<capture::FrameSource>> {
+    auto source = capture::VideoFileSource::open(options.video, capture::Pacing::kFast);
+    if (!source) return std::unexpected(source.error());
+    return std::unique_ptr<capture::FrameSource>(std::move(*source));
+  };
+  auto model = analysis::calibratePerson(open, options.video, tracker, calibration, &result.stats);
   if (!model) return std::unexpected(model.error());
   result.model = std::move(*model);
   printStats(result.model, result.stats);

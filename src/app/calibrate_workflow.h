@@ -2,7 +2,8 @@
 // person's face to their person model, in five steps:
 //  1. load the motion dynamics to adapt (before the long tracking pass, so that a --dynamics
 //     file that cannot be adapted fails at once);
-//  2. track every frame of the video and build the model (analysis/person_model/calibration.h),
+//  2. track every frame of the video (in contiguous segments, one thread and decoder each:
+//     CalibrationOptions::trackingThreads) and build the model (analysis/person_model/calibration.h),
 //     keeping the landmark track for step 3;
 //  3. adapt the dynamics to the person's amplitude scales measured on that track (thesis ch. 5;
 //     avatar/learning/person_adaptation.h) and store them in the model;
@@ -13,7 +14,8 @@
 //
 // Output: progress and results as "calibrate: ..." lines on stderr:
 //   "calibrate: <n> frames read, <n> tracked, <n> too small, <n> turned; corpus <n>; tracking
-//    <s> s, model <s> s", the 2.5D AAM's modes and residuals, the dynamics adapted ("calibrate:
+//    <s> s, model <s> s", "calibrate: model stages: 3D shapes <s> s, AAM <s> s, corpus fit <s> s,
+//    reading <s> s", the 2.5D AAM's modes and residuals, the dynamics adapted ("calibrate:
 //    motion dynamics adapted from <base>: ..."), one line per direction ("calibrate: d<k>
 //    <label> (EMFACS: <emotion> <score>; landmarks: <label>)"). Steps 3 and 4 degrade to a
 //   "calibrate: warning: ..." line instead of failing: the model is usable without them.

@@ -5,6 +5,9 @@
 //     (FaceTracker), keeps frames whose track is ok and whose face box is at least
 //     `minFaceBoxPx`, and of those every `frameStride`-th, as grey crops with their landmarks.
 //     Callers with landmarks of their own (rendered faces, annotated stills) skip this step.
+//     Given a way to open the recording again (OpenFrameSource), the frames are split into
+//     `trackingThreads` contiguous segments tracked at once, each by its own source and
+//     FaceTracker, and joined in order (see collectCalibrationSamples below).
 //  2. buildPersonModel, from the samples (one function of calibration.cpp per step below):
 //     - the 2.5D shape model (thesis 6.2, poseFree = true, the default): the person's 3D shape
 //       model by non-rigid structure from motion on the samples' landmarks (nonrigid_sfm.h),
@@ -26,6 +29,7 @@
 #pragma once
 
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -76,6 +80,12 @@ struct CalibrationOptions {
   AamOptions aam;
   DominantDirectionOptions directions;
   bool progress = true;          // the notes below and onTrackingProgress
+  // Segments tracked at once by collectCalibrationSamples(OpenFrameSource): 0 for one per core
+  // (at most 4); 1 tracks serially. Videos of fewer than kMinSegmentFrames per segment, or of
+  // unknown length, use fewer. Serial by default: a later segment's decoder reads and converts
+  // every frame before it to skip them, which cost more than the second core gave on franck.webm
+  // on a loaded 2-core machine (README, calibration time).
+  int trackingThreads = 1;
   // Called about every 0.25 s while the video is tracked, and once at the end (finished), with
   // the frames read, the frames expected (-1 when unknown) and the seconds since tracking began:
   // `mimic calibrate` draws its terminal meter from it (app/calibrate_workflow.cpp).
@@ -98,16 +108,46 @@ struct CalibrationSample {
 struct CalibrationStats {
   int framesRead = 0, framesTracked = 0, framesSmall = 0, framesTurned = 0, corpusSize = 0;
   double trackSeconds = 0, modelSeconds = 0;
+  // Step 1's segments, and the seams where the next segment's track became the serial one
+  // within the overlap (collectCalibrationSamples(OpenFrameSource)).
+  int trackingSegments = 1, seamsRejoined = 0;
   // The 2.5D model: 3D modes, median reprojection error of the 3D model on the samples' landmarks
   // (px), the corpus fit residuals (median) and the gate set from them.
   int shapeModes3d = 0;
   float sfmRmsPx = 0, fitResidualMedian = 0, fitGate = 0;
   double fitSeconds = 0;
+  // The model's stages (modelSeconds in all): the 3D shape model and the samples' fits, the AAM,
+  // and the reading (directions, fan, dimensionality study, reduced database, control map).
+  double shapeSeconds = 0, aamSeconds = 0, readingSeconds = 0;
 };
 
 // Step 1. Errors: the source's and the tracker's.
 core::Result<std::vector<CalibrationSample>> collectCalibrationSamples(
     capture::FrameSource& source, const core::TrackerConfig& config,
+    const CalibrationOptions& options, CalibrationStats* stats = nullptr);
+
+// Opens the recording afresh at its first frame (each call a new, independent source).
+using OpenFrameSource = std::function<core::Result<std::unique_ptr<capture::FrameSource>>()>;
+// A shorter segment is not worth its thread: its start is decoded by the thread that skips to it.
+inline constexpr int64_t kMinSegmentFrames = 250;
+
+// Step 1 in parallel: the expected frames [0, n) split into contiguous segments (seams on
+// multiples of redetectInterval, where the serial tracker validates its track), segment k
+// tracked by a thread with its own source (which reads and drops the frames before the
+// segment) and its own FaceTracker (a clone: one model read); the last one runs to the end of
+// the stream. The result, the stats and the onObservation calls (made in frame order after
+// all segments are tracked) are the serial ones, except after a seam: there the new tracker
+// starts with a full-frame detection where the serial one carried the face over, and later
+// validations detect around boxes a few pixels apart, so its landmarks differ slightly (first
+// 620 frames of franck.webm: mean point distance median 0.60 px, worst frame 1.31 px) to the
+// segment's end. Each segment but the last tracks 60 frames into the next; the first frame
+// there where both trackers ran the detector and agree exactly hands over (from it on the
+// track is the serial one), else the next segment takes over at its start. The later segments'
+// usable frames are kept as crops until the stride's phase is known (half of them with two
+// threads).
+// Errors: the earliest segment's (as serially: the source's and the tracker's).
+core::Result<std::vector<CalibrationSample>> collectCalibrationSamples(
+    const OpenFrameSource& open, const core::TrackerConfig& config,
     const CalibrationOptions& options, CalibrationStats* stats = nullptr);
 
 // Step 2. `name` names the recording in errors and in the model. Errors: "<name>: only <n>
@@ -119,6 +159,10 @@ core::Result<PersonModel> buildPersonModel(std::vector<CalibrationSample> sample
 
 // Both steps on a frame source.
 core::Result<PersonModel> calibratePerson(capture::FrameSource& source, const std::string& name,
+                                          const core::TrackerConfig& config,
+                                          const CalibrationOptions& options = {},
+                                          CalibrationStats* stats = nullptr);
+core::Result<PersonModel> calibratePerson(const OpenFrameSource& open, const std::string& name,
                                           const core::TrackerConfig& config,
                                           const CalibrationOptions& options = {},
                                           CalibrationStats* stats = nullptr);
