@@ -27,3 +27,14 @@ function(mimic_precompile target)
     target_precompile_headers(${target} PRIVATE ${ARGN})
   endif()
 endfunction()
+
+# Unity batches: CMake compiles each target's units MIMIC_UNITY_BATCH at a time as one unit, so
+# the Eigen, OpenCV and CLI11 code they share is instantiated and optimised once per batch instead
+# of once per file (on the 2-core machine the demo's targets build in about half the CPU time).
+# MIMIC_UNITY=OFF compiles file by file (the fuzz tree does: a file's own includes are checked).
+option(MIMIC_UNITY "Compile each target's units in unity batches" ON)
+set(MIMIC_UNITY_BATCH 8 CACHE STRING "Units per unity batch (MIMIC_UNITY)")
+if(MIMIC_UNITY)
+  set(CMAKE_UNITY_BUILD ON)
+  set(CMAKE_UNITY_BUILD_BATCH_SIZE ${MIMIC_UNITY_BATCH})
+endif()

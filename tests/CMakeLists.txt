@@ -1,3 +1,6 @@
+# Compiled file by file (no unity batches, cmake/MimicBuild.cmake): the test files
+# keep same-named helpers in their anonymous namespaces; the precompiled headers still apply.
+set(CMAKE_UNITY_BUILD OFF)
 # One test binary per module (tests/<module>/*.cpp), labelled by module. GL tests also carry "gl"
 # (`ctest -L gl`): the tests that need an OpenGL context (EGL, no display needed) to pass; window
 # tests carry "window" instead: they need a display (xvfb-run) and skip without one. Both are
@@ -14,7 +17,13 @@ function(mimic_module_tests module)
   endif()
   set(target mimic_tests_${module})
   add_executable(${target} ${sources})
-  mimic_precompile(${target} gtest/gtest.h gmock/gmock.h opencv2/core.hpp Eigen/Core vector string)
+  if(module STREQUAL "core")  # core links neither OpenCV nor Eigen
+    mimic_precompile(${target} gtest/gtest.h gmock/gmock.h vector string)
+  elseif(module STREQUAL "capture")  # nor capture Eigen
+    mimic_precompile(${target} gtest/gtest.h gmock/gmock.h opencv2/core.hpp vector string)
+  else()
+    mimic_precompile(${target} gtest/gtest.h gmock/gmock.h opencv2/core.hpp Eigen/Core vector string)
+  endif()
   target_link_libraries(${target} PRIVATE ${arg_UNPARSED_ARGUMENTS} GTest::gtest GTest::gmock GTest::gtest_main)
   target_compile_definitions(${target} PRIVATE ${MIMIC_TEST_DEFS}
                              MIMIC_BINARY="$<TARGET_FILE:mimic>")

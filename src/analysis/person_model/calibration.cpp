@@ -11,6 +11,7 @@
 #include <spdlog/spdlog.h>
 
 #include "analysis/fitting/face_template_3d.h"
+#include "core/clock.h"
 #include "analysis/manifold/expression_labels.h"
 
 namespace mimic::analysis {
@@ -18,9 +19,7 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-double secondsSince(Clock::time_point t0) {
-  return std::chrono::duration<double>(Clock::now() - t0).count();
-}
+using core::secondsSince;
 
 float median(std::vector<float> v) {
   std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());

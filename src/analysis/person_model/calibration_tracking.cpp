@@ -10,15 +10,14 @@
 
 #include "analysis/landmarks/face_tracker.h"
 #include "analysis/person_model/calibration.h"
+#include "core/clock.h"
 
 namespace mimic::analysis {
 namespace {
 
 using Clock = std::chrono::steady_clock;
 
-double secondsSince(Clock::time_point t0) {
-  return std::chrono::duration<double>(Clock::now() - t0).count();
-}
+using core::secondsSince;
 
 // A grey crop with half a box of margin (the AAM only samples inside the landmarks), landmarks
 // in the crop's pixels.
