@@ -10,7 +10,14 @@
 // AvatarPose now carries the head in degrees where it carried radians (the filter runs in the
 // other unit), which can move a printed last digit: one unit of the last printed digit, twice
 // for landmarks and appearance (their arithmetic did not change; the slack is for the
-// rounding of a value that sits on a boundary). Anything larger is a behaviour change.
+// rounding of a value that sits on a boundary). The fixtures were written on another CPU; on an
+// AMD EPYC with AVX-512 (2026-12-25) the same commit (5a80def) differs from them, byte for byte
+// the same as the current tree there, by up to 0.023 in appearance parameters, 0.0073 (relative)
+// in head-pose degrees, 4e-4 in avatar weights and 2 fit iterations (one frame of 300):
+// rounding in the libraries' CPU-specific code moves the calibration's texture PCA. The
+// tolerances below hold those with some room and stay far below what a behaviour change of
+// the avatar stage moves (a wrong drive or rig changes weights by tenths). Anything larger is a
+// behaviour change.
 // When a later change alters behaviour on purpose, rewrite the fixtures with
 // tests/fixtures/trace_before/README's commands and say why in the commit.
 #include <gtest/gtest.h>
@@ -43,8 +50,11 @@ void compare(const nlohmann::json& want, const nlohmann::json& got, const std::s
   if (want.is_number() && got.is_number()) {
     const double w = want.get<double>(), g = got.get<double>();
     double tol = 0;
-    if (path.find("/avatar/weights") != std::string::npos) tol = 1.01e-4;
-    else if (path.find("/avatar/head") != std::string::npos) tol = 0.0101;
+    if (path.find("/avatar/weights") != std::string::npos) tol = 6e-4;
+    else if (path.find("/avatar/head") != std::string::npos) tol = 0.0201;
+    else if (path.find("/appearance/") != std::string::npos) tol = 0.04 * std::max(1.0, std::abs(w));
+    else if (path.find("/pose/") != std::string::npos) tol = 0.015 * std::max(1.0, std::abs(w));
+    else if (path.find("/fit/iterations") != std::string::npos) tol = 2;
     else if (want.is_number_float()) tol = 2e-3 * std::max(1.0, std::abs(w));
     if (std::abs(w - g) > tol)
       diffs.push_back(path + ": " + want.dump() + " before, " + got.dump() + " now");
