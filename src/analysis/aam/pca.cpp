@@ -29,18 +29,16 @@ Pca computePca(const Eigen::MatrixXf& samples, float varianceFraction, int maxMo
   pca.mean = samples.rowwise().mean();
   // Double precision for the eigenproblem: textures have thousands of rows.
   const Eigen::MatrixXd x = (samples.colwise() - pca.mean).cast<double>();
-  Eigen::VectorXd eigenvalues;  // of the covariance, descending
-  Eigen::MatrixXd vectors;      // D x r
+  // The eigenvalues (of the covariance, descending) first; the eigenvectors only of the modes
+  // kept (when n < d, mapping all n Gram eigenvectors into the D-dimensional space cost most of
+  // a calibration's AAM build, for the few dozen modes the model keeps).
+  Eigen::VectorXd eigenvalues;
+  Eigen::MatrixXd gramVectors;  // n x n, when n < d: eigenvectors of x^T x, descending
+  Eigen::MatrixXd vectors;      // d x d, when n >= d: eigenvectors of the covariance, descending
   if (n < d) {
     Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(x.transpose() * x);
-    const Eigen::VectorXd ev = es.eigenvalues().reverse();
-    const Eigen::MatrixXd v = es.eigenvectors().rowwise().reverse();
-    eigenvalues = ev / static_cast<double>(n - 1);
-    vectors.resize(d, n);
-    for (Eigen::Index k = 0; k < n; ++k) {
-      const double s = std::sqrt(std::max(ev(k), 0.0));
-      vectors.col(k) = s > 0 ? Eigen::VectorXd(x * v.col(k) / s) : Eigen::VectorXd::Zero(d);
-    }
+    eigenvalues = es.eigenvalues().reverse() / static_cast<double>(n - 1);
+    gramVectors = es.eigenvectors().rowwise().reverse();
   } else {
     Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(x * x.transpose() /
                                                       static_cast<double>(n - 1));
@@ -59,6 +57,13 @@ Pca computePca(const Eigen::MatrixXf& samples, float varianceFraction, int maxMo
     acc += eigenvalues(keep);
     ++keep;
     if (acc >= varianceFraction * total * (1.0 - 1e-9)) break;
+  }
+  if (n < d) {
+    // u_k = x v_k / sqrt(lambda_k (n - 1)): unit vectors, as x^T x v_k = lambda_k (n - 1) v_k.
+    // Kept modes have eigenvalues above `tiny`, so the scale is never zero.
+    vectors = x * gramVectors.leftCols(keep);
+    for (Eigen::Index k = 0; k < keep; ++k)
+      vectors.col(k) /= std::sqrt(eigenvalues(k) * static_cast<double>(n - 1));
   }
   pca.modes.resize(d, keep);
   pca.variances.resize(keep);
