@@ -258,28 +258,37 @@ core::Result<PersonModel> buildPersonModel(std::vector<CalibrationSample> sample
   return model;
 }
 
+namespace {
+
+// Both calibratePerson overloads: collect the samples from `input` (a source, or a way to open
+// one per segment), then build the model.
+template <typename Input>
+core::Result<PersonModel> calibrateFrom(Input& input, const std::string& name,
+                                        const core::TrackerConfig& config,
+                                        const CalibrationOptions& options,
+                                        CalibrationStats* statsOut) {
+  CalibrationStats local;
+  CalibrationStats& stats = statsOut ? *statsOut : local;
+  stats = {};
+  auto samples = collectCalibrationSamples(input, config, options, &stats);
+  if (!samples) return std::unexpected(samples.error());
+  return buildPersonModel(std::move(*samples), name, options, &stats);
+}
+
+}  // namespace
+
 core::Result<PersonModel> calibratePerson(capture::FrameSource& source, const std::string& name,
                                           const core::TrackerConfig& config,
                                           const CalibrationOptions& options,
                                           CalibrationStats* statsOut) {
-  CalibrationStats local;
-  CalibrationStats& stats = statsOut ? *statsOut : local;
-  stats = {};
-  auto samples = collectCalibrationSamples(source, config, options, &stats);
-  if (!samples) return std::unexpected(samples.error());
-  return buildPersonModel(std::move(*samples), name, options, &stats);
+  return calibrateFrom(source, name, config, options, statsOut);
 }
 
 core::Result<PersonModel> calibratePerson(const OpenFrameSource& open, const std::string& name,
                                           const core::TrackerConfig& config,
                                           const CalibrationOptions& options,
                                           CalibrationStats* statsOut) {
-  CalibrationStats local;
-  CalibrationStats& stats = statsOut ? *statsOut : local;
-  stats = {};
-  auto samples = collectCalibrationSamples(open, config, options, &stats);
-  if (!samples) return std::unexpected(samples.error());
-  return buildPersonModel(std::move(*samples), name, options, &stats);
+  return calibrateFrom(open, name, config, options, statsOut);
 }
 
 }  // namespace mimic::analysis
