@@ -257,9 +257,12 @@ TEST_F(FakeCameraLive, LiveCountsEveryCapturedFrameAsAnalysedOrDropped) {
   const std::vector<long long> seqs = traceSeqs(trace);
   ASSERT_EQ(static_cast<long long>(seqs.size()), c.shown);
   for (size_t i = 1; i < seqs.size(); ++i) EXPECT_LT(seqs[i - 1], seqs[i]);
-  // Bounded: one frame in each mailbox at most, so what was captured and not shown is what the
-  // mailboxes replaced, not a backlog: the shown frames' sequence numbers span the capture.
-  EXPECT_GE(seqs.back() - seqs.front() + 1, c.shown);
+  // Bounded, newest first: a mailbox holds one frame, so when the run stops at most five
+  // captured frames come after the last one shown (one the capture thread holds, one in each
+  // mailbox, one in analysis, one drawn but not yet traced). Sequence numbers rise by at least
+  // one a captured frame, so the last shown is at least the (captured - 5)th. A queue that
+  // kept a backlog would show the 40th of the far more frames a 120 fps camera delivers.
+  EXPECT_GE(seqs.back(), c.captured - 1 - 5) << r.err;
 }
 
 // A live window with a camera faster than the draw: the newest analysed frame is shown, the
